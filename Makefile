@@ -1,0 +1,47 @@
+# floorsight — the two commands of the README:
+#   make demo   set up .venv and run `floorsight demo` (writes into out/)
+#   make test   set up .venv with the dev tools and run ruff, mypy and the whole test suite
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test lint typecheck unit docs bench system-deps clean
+
+$(VENV)/.run: pyproject.toml | system-deps
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e .
+	touch $@
+
+$(VENV)/.dev: pyproject.toml | system-deps
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev]'
+	touch $@ $(VENV)/.run
+
+system-deps:
+	@bash scripts/system-deps.sh
+
+demo: $(VENV)/.run
+	$(BIN)/floorsight demo
+
+lint: $(VENV)/.dev
+	$(BIN)/ruff check src tests benchmarks scripts
+
+typecheck: $(VENV)/.dev
+	$(BIN)/mypy
+
+unit: $(VENV)/.dev
+	$(BIN)/pytest -q
+
+test: lint typecheck unit
+
+docs: $(VENV)/.dev
+	$(BIN)/python scripts/make_docs_images.py
+
+bench: $(VENV)/.dev
+	$(BIN)/python benchmarks/sim.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

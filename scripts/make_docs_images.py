@@ -1,0 +1,50 @@
+"""Regenerate the pictures of docs/vision.md: `make docs` (or run this file).
+
+Every picture comes from an image the project generates itself, so anyone can rebuild them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from floorsight.io.images import write_image
+from floorsight.samples import pillars_scene
+from floorsight.vision import edges as ed
+from floorsight.vision import morphology as mo
+from floorsight.vision.color import hsv_mask, preset, to_grey
+from floorsight.vision.colour_filter import colour_filter
+from floorsight.vision.tune import suggest_hsv_range
+from floorsight.viz.plots import hs_scatter
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "img"
+
+
+def main() -> None:
+    """Write every picture of the vision guide into docs/img/."""
+    DOCS.mkdir(parents=True, exist_ok=True)
+    img = pillars_scene(320, 240)
+    result = colour_filter(img, preset("blue"), (120, 200))
+    for name, step in result.step_images().items():
+        write_image(DOCS / f"{name}.png", step)
+    write_image(DOCS / "red_mask.png", hsv_mask(img, preset("red")))
+    grey = to_grey(img)
+    write_image(DOCS / "sobel_x.png", ed.to_u8(ed.sobel(img, "x")))
+    write_image(DOCS / "sobel_y.png", ed.to_u8(ed.sobel(img, "y")))
+    write_image(DOCS / "canny.png", ed.canny(img, 50, 150, blur=3))
+    ramp = np.tile(np.linspace(30, 170, 320).astype(np.uint8), (240, 1))
+    for x, y in ((60, 80), (160, 150), (250, 60)):
+        cv2.circle(ramp, (x, y), 5, 230, -1)
+    write_image(DOCS / "tophat_input.png", ramp)
+    write_image(DOCS / "tophat.png", mo.top_hat(ramp, mo.kernel("ellipse", 15)))
+    write_image(DOCS / "opening.png", mo.opening(grey, mo.kernel("ellipse", 5)))
+    region = np.ascontiguousarray(img[60:170, 70:90])
+    hs_scatter(region, DOCS / "hs_scatter_red.png", suggested=suggest_hsv_range(region))
+    hs_scatter(img, DOCS / "hs_scatter_scene.png", max_points=8000)
+    print(f"wrote pictures into {DOCS}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""The ``floorsight`` command line."""

@@ -1,0 +1,47 @@
+"""``floorsight edges IMAGE --sobel | --canny LOW,HIGH``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from floorsight.cli.common import console, out_dir, save_steps
+from floorsight.errors import InvalidParameterError
+from floorsight.io.images import read_image
+from floorsight.vision import edges as ed
+
+
+def parse_pair(text: str, what: str) -> tuple[float, float]:
+    """Parse ``"A,B"`` into two floats."""
+    try:
+        a, b = (float(p) for p in text.split(","))
+    except ValueError:
+        raise InvalidParameterError(f"{what} {text!r}: expected two numbers A,B") from None
+    return a, b
+
+
+def edges(
+    image: Path = typer.Argument(..., help="Image to find edges in."),
+    sobel: bool = typer.Option(False, "--sobel", help="Sobel x, y and gradient magnitude."),
+    canny: str | None = typer.Option(None, help="Canny with thresholds LOW,HIGH."),
+    blur: int = typer.Option(0, help="Gaussian blur size before Canny (odd, 0 = none)."),
+    out: Path = typer.Option(Path("out/edges"), help="Folder for the result images."),
+) -> None:
+    """Save Sobel derivative images and/or a Canny edge map."""
+    if not sobel and canny is None:
+        raise InvalidParameterError("give --sobel and/or --canny LOW,HIGH")
+    img = read_image(image)
+    steps: dict[str, np.ndarray] = {}
+    if sobel:
+        gx, gy = ed.sobel(img, "x"), ed.sobel(img, "y")
+        mag, _ = ed.gradient(img)
+        steps.update(
+            sobel_x=ed.to_u8(gx), sobel_y=ed.to_u8(gy), sobel_magnitude=ed.to_u8(mag)
+        )
+    if canny is not None:
+        low, high = parse_pair(canny, "--canny")
+        steps["canny"] = ed.canny(img, low, high, blur)
+    for p in save_steps(out_dir(out), steps):
+        console.print(f"wrote {p}")

@@ -1,0 +1,63 @@
+"""``floorsight filter IMAGE --color NAME | --hsv H,S,V H,S,V [--crop WxH]``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from floorsight.cli.common import console, out_dir, print_json, save_steps
+from floorsight.errors import InvalidParameterError
+from floorsight.io.images import read_image
+from floorsight.vision.color import HsvRange, preset
+from floorsight.vision.colour_filter import colour_filter
+from floorsight.vision.crop import parse_size
+
+
+def filter_image(
+    image: Path = typer.Argument(..., help="Colour image to filter."),
+    color: str | None = typer.Option(
+        None, "--color", "--colour", help="Named preset: blue, red, green, turquoise, ..."
+    ),
+    hsv: tuple[str, str] | None = typer.Option(
+        None, help="Lower and upper HSV bounds 'H,S,V H,S,V' (H 0-179, S/V 0-255)."
+    ),
+    presets: Path | None = typer.Option(None, help="YAML file of colour presets to use."),
+    crop: str | None = typer.Option(None, help="Centre crop WxH in pixels (default: none)."),
+    min_area: float = typer.Option(0.0, help="Ignore blobs smaller than this (pixels)."),
+    out: Path = typer.Option(Path("out/filter"), help="Folder for the step images."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Mask a colour, save the step images and print the largest blob's area and centroid."""
+    if (color is None) == (hsv is None):
+        raise InvalidParameterError("give exactly one of --color NAME or --hsv H,S,V H,S,V")
+    ranges = preset(color, presets) if color is not None else [HsvRange.parse(*hsv)]  # type: ignore[misc]
+    img = read_image(image)
+    size = parse_size(crop) if crop else None
+    if size is not None:
+        h, w = img.shape[:2]
+        if size[0] > w or size[1] > h:
+            raise InvalidParameterError(
+                f"--crop {crop}: larger than the {w}x{h} image {image}"
+            )
+    result = colour_filter(img, ranges, size, min_area)
+    paths = save_steps(out_dir(out), result.step_images())
+    blob = result.blob_full
+    data = {
+        "image": str(image),
+        "ranges": [r.to_dict() for r in ranges],
+        "crop": {"x": result.crop.x, "y": result.crop.y,
+                 "width": result.crop.width, "height": result.crop.height},
+        "found": blob is not None,
+        "blob": None if blob is None else blob.to_dict(),
+        "steps": [str(p) for p in paths],
+    }
+    if as_json:
+        print_json(data)
+        return
+    if blob is None:
+        console.print("no blob of that colour")
+    else:
+        console.print(f"blob area  {blob.area:.0f} px")
+        console.print(f"centroid   cx={blob.cx:.1f}  cy={blob.cy:.1f}  (full-image pixels)")
+    console.print(f"step images in {out}/")

@@ -1,0 +1,27 @@
+"""``floorsight info IMAGE``: size, channels, dtype, bytes in memory and on disk."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from floorsight.cli.common import console, print_json
+from floorsight.io.images import image_info
+
+
+def info(
+    image: Path = typer.Argument(..., help="Image file to describe."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
+) -> None:
+    """Describe an image file: size, channels, dtype, bytes in memory and on disk."""
+    i = image_info(image)
+    if as_json:
+        print_json(i.to_dict())
+        return
+    console.print(f"[bold]{i.path}[/bold]")
+    console.print(f"  size      {i.width} x {i.height} pixels")
+    console.print(f"  channels  {i.channels}")
+    console.print(f"  dtype     {i.dtype}")
+    console.print(f"  memory    {i.bytes_in_memory:,} bytes")
+    console.print(f"  on disk   {i.bytes_on_disk:,} bytes")

@@ -1,0 +1,42 @@
+"""Entry point of the ``floorsight`` command.
+
+User mistakes (:class:`floorsight.errors.FloorsightError`) become one line on stderr and exit
+status 2; anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+import typer
+
+from floorsight.cli import demo, edges, filter, info, morph, tune
+from floorsight.errors import FloorsightError
+
+app = typer.Typer(
+    help="Camera vision for ROS mobile robots: see, act, find garbage on the floor.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.command("info")(info.info)
+app.command("filter")(filter.filter_image)
+app.command("edges")(edges.edges)
+app.command("morph")(morph.morph)
+app.command("tune")(tune.tune)
+app.command("demo")(demo.demo)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI; exit 2 with one readable line on a user error."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        app(args=argv, prog_name="floorsight")
+    except FloorsightError as err:
+        print(f"floorsight: error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,76 @@
+"""``floorsight tune IMAGE [--roi X,Y,W,H]``: Hue–Saturation scatter plot and a suggested
+HSV range, printable and savable as a preset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+import yaml
+
+from floorsight.cli.common import console, out_dir, print_json
+from floorsight.errors import ConfigError, InvalidParameterError
+from floorsight.io.images import read_image
+from floorsight.vision.crop import roi as crop_roi
+from floorsight.vision.tune import suggest_hsv_range
+from floorsight.viz.plots import hs_scatter
+
+
+def parse_roi(text: str) -> tuple[int, int, int, int]:
+    """Parse ``"X,Y,W,H"``."""
+    try:
+        x, y, w, h = (int(p) for p in text.split(","))
+    except ValueError:
+        raise InvalidParameterError(
+            f"--roi {text!r}: expected four whole numbers X,Y,W,H"
+        ) from None
+    return x, y, w, h
+
+
+def save_preset(path: Path, name: str, data: dict[str, list[int]]) -> None:
+    """Add or replace preset ``name`` in the YAML file ``path`` (created if missing)."""
+    presets: dict = {}
+    if path.exists():
+        try:
+            loaded = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as err:
+            raise ConfigError(f"{path}: not valid YAML ({err})") from None
+        if loaded is not None and not isinstance(loaded, dict):
+            raise ConfigError(f"{path}: expected a mapping of colour names to HSV ranges")
+        presets = loaded or {}
+    presets[name] = data
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(yaml.safe_dump(presets, sort_keys=True, default_flow_style=None))
+    tmp.replace(path)
+
+
+def tune(
+    image: Path = typer.Argument(..., help="Colour image with the object to tune for."),
+    roi: str | None = typer.Option(None, help="Region X,Y,W,H holding the object."),
+    percentile: float = typer.Option(2.0, help="Percentile cut at each end (robustness)."),
+    out: Path = typer.Option(Path("out/tune"), help="Folder for the scatter plot."),
+    save_as: str | None = typer.Option(None, help="Save the suggestion as this preset name."),
+    presets: Path = typer.Option(Path("colors.yaml"), help="Preset file for --save-as."),
+    as_json: bool = typer.Option(False, "--json", help="Print the suggestion as JSON."),
+) -> None:
+    """Plot each pixel's hue and saturation and suggest an HSV range for the region."""
+    img = read_image(image)
+    region = img
+    if roi is not None:
+        region, _ = crop_roi(img, *parse_roi(roi))
+    suggestion = suggest_hsv_range(np.ascontiguousarray(region), percentile=percentile)
+    plot = out_dir(out) / "hs_scatter.png"
+    hs_scatter(np.ascontiguousarray(region), plot, suggested=suggestion)
+    if save_as:
+        save_preset(presets, save_as, suggestion.to_dict())
+    if as_json:
+        print_json({"suggested": suggestion.to_dict(), "plot": str(plot)})
+        return
+    lo, hi = suggestion.lower, suggestion.upper
+    console.print(f"suggested HSV range  lower={lo}  upper={hi}" + ("  (wraps through 0)"
+                  if suggestion.wraps else ""))
+    console.print(f"  --hsv {lo[0]},{lo[1]},{lo[2]} {hi[0]},{hi[1]},{hi[2]}")
+    console.print(f"scatter plot: {plot}")
+    if save_as:
+        console.print(f"saved as preset {save_as!r} in {presets}")

@@ -1,0 +1,1 @@
+"""Pure image operations: colour, crops, morphology, edges, blobs, threshold tuning."""

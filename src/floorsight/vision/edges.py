@@ -1,0 +1,104 @@
+"""Edges: Sobel derivatives (OpenCV and explicit kernels), gradient magnitude and
+orientation, Canny.
+
+Example:
+    >>> import numpy as np
+    >>> step = np.zeros((8, 8), np.uint8); step[:, 4:] = 200
+    >>> gx = sobel(step, "x")
+    >>> int(np.argmax(np.abs(gx[4])))       # the response peaks at the step
+    3
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from floorsight.errors import InvalidParameterError
+from floorsight.vision.color import to_grey
+from floorsight.vision.validate import require_image
+
+SOBEL_X = np.array([[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]], np.float32)
+SOBEL_Y = SOBEL_X.T.copy()
+
+
+def _axis(axis: str) -> str:
+    if axis not in ("x", "y"):
+        raise InvalidParameterError(f"Sobel axis {axis!r}: allowed 'x' or 'y'")
+    return axis
+
+
+def sobel(image: np.ndarray, axis: str = "x", ksize: int = 3) -> np.ndarray:
+    """First derivative along ``axis`` as float32 (colour images are made grey first).
+
+    ``ksize`` is the Sobel aperture: 1, 3, 5 or 7.
+    """
+    grey = to_grey(require_image(image))
+    if ksize not in (1, 3, 5, 7):
+        raise InvalidParameterError(f"Sobel ksize {ksize}: allowed 1, 3, 5, 7")
+    dx, dy = (1, 0) if _axis(axis) == "x" else (0, 1)
+    return cv2.Sobel(grey, cv2.CV_32F, dx, dy, ksize=ksize)
+
+
+def sobel_filter2d(image: np.ndarray, axis: str = "x") -> np.ndarray:
+    """The 3x3 Sobel derivative by explicit kernel and ``cv2.filter2D``.
+
+    It equals :func:`sobel` with ``ksize=3``; ``filter2D`` correlates (it does not flip the
+    kernel), which is why :data:`SOBEL_X` has -1 on the left.
+
+    Example:
+        >>> img = (np.arange(25, dtype=np.uint8).reshape(5, 5) * 7)
+        >>> bool(np.allclose(sobel_filter2d(img, "y"), sobel(img, "y")))
+        True
+    """
+    grey = to_grey(require_image(image)).astype(np.float32)
+    k = SOBEL_X if _axis(axis) == "x" else SOBEL_Y
+    return cv2.filter2D(grey, cv2.CV_32F, k, borderType=cv2.BORDER_REFLECT_101)
+
+
+def gradient(image: np.ndarray, ksize: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Gradient magnitude and orientation (radians in (-pi, pi], 0 = pointing along +x).
+
+    Example:
+        >>> ramp = np.tile(np.arange(0, 100, 10, dtype=np.uint8), (10, 1))
+        >>> mag, ang = gradient(ramp)
+        >>> round(float(ang[5, 5]), 3)
+        0.0
+    """
+    gx = sobel(image, "x", ksize)
+    gy = sobel(image, "y", ksize)
+    return cv2.magnitude(gx, gy), np.arctan2(gy, gx)
+
+
+def canny(image: np.ndarray, low: float, high: float, blur: int = 0) -> np.ndarray:
+    """Canny edge map (uint8 0/255) with hysteresis thresholds ``low`` < ``high``.
+
+    Args:
+        blur: optional odd Gaussian blur size applied first (0 for none).
+    """
+    grey = to_grey(require_image(image))
+    if not 0 <= low <= high:
+        raise InvalidParameterError(
+            f"Canny thresholds {low},{high}: need 0 <= LOW <= HIGH"
+        )
+    if blur:
+        if blur % 2 == 0 or blur < 0:
+            raise InvalidParameterError(f"blur {blur}: must be an odd size or 0")
+        grey = cv2.GaussianBlur(grey, (blur, blur), 0)
+    return cv2.Canny(grey, low, high)
+
+
+def to_u8(response: np.ndarray) -> np.ndarray:
+    """Scale a float response (e.g. a Sobel derivative) into a viewable uint8 image.
+
+    The absolute value is taken and scaled so that the largest becomes 255.
+
+    Example:
+        >>> int(to_u8(np.array([[-2.0, 1.0]], np.float32)).max())
+        255
+    """
+    a = np.abs(response)
+    top = float(a.max()) if a.size else 0.0
+    if top == 0.0:
+        return np.zeros(a.shape, np.uint8)
+    return np.clip(a * (255.0 / top), 0, 255).astype(np.uint8)

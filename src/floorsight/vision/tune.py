@@ -1,0 +1,89 @@
+"""Threshold tuning: the pixels' hue and saturation, and a suggested HSV range for a region.
+
+Hue is circular (179 is next to 0), so the suggestion rotates hues around their circular
+mean before taking percentiles; a red region comes back as a wrapping range.
+
+Example:
+    >>> import numpy as np
+    >>> img = np.zeros((10, 10, 3), np.uint8); img[:, :5] = (0, 0, 230); img[:, 5:] = (20, 0, 230)
+    >>> rng = suggest_hsv_range(img)        # red with hues on both sides of 0
+    >>> rng.wraps
+    True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from floorsight.errors import InvalidParameterError
+from floorsight.vision.color import H_MAX, SV_MAX, HsvRange, convert
+from floorsight.vision.validate import as_mask_u8
+
+HUE_PERIOD = H_MAX + 1
+
+
+def hsv_pixels(image: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    """The HSV values (N x 3, uint8) of the pixels of ``image`` inside ``mask`` (all if None)."""
+    hsv = convert(image, "hsv")
+    if mask is None:
+        return hsv.reshape(-1, 3)
+    m = as_mask_u8(mask)
+    if m.shape != hsv.shape[:2]:
+        raise InvalidParameterError("mask and image differ in size")
+    return hsv[m > 0]
+
+
+def circular_hue_mean(hues: np.ndarray) -> float:
+    """Circular mean of OpenCV hues (0-179), in the same units.
+
+    Example:
+        >>> round(circular_hue_mean(np.array([175, 5])))  # straddles 0: the mean is 0, not 90
+        0
+    """
+    angles = hues.astype(np.float64) * (2 * np.pi / HUE_PERIOD)
+    mean = np.arctan2(np.sin(angles).mean(), np.cos(angles).mean())
+    hue = float((mean * HUE_PERIOD / (2 * np.pi)) % HUE_PERIOD)
+    return 0.0 if hue > HUE_PERIOD - 1e-9 else hue
+
+
+def suggest_hsv_range(
+    image: np.ndarray,
+    mask: np.ndarray | None = None,
+    *,
+    percentile: float = 2.0,
+    hue_margin: int = 3,
+    sv_margin: int = 20,
+) -> HsvRange:
+    """Suggest an HSV range holding the bulk of the pixels of ``image`` (inside ``mask``).
+
+    Takes the ``percentile`` and ``100 - percentile`` of hue (around the circular mean),
+    saturation and value, widened by the margins and clipped to the valid ranges.
+
+    Raises:
+        InvalidParameterError: when the region holds no pixels.
+    """
+    if not 0.0 <= percentile < 50.0:
+        raise InvalidParameterError(f"percentile {percentile}: allowed 0 <= p < 50")
+    px = hsv_pixels(image, mask)
+    if len(px) == 0:
+        raise InvalidParameterError("the region holds no pixels to suggest a range from")
+    centre = circular_hue_mean(px[:, 0])
+    # Hue offset from the circular mean, in (-90, 90].
+    offset = (px[:, 0].astype(np.float64) - centre + HUE_PERIOD / 2) % HUE_PERIOD - HUE_PERIOD / 2
+    lo_off, hi_off = np.percentile(offset, [percentile, 100 - percentile])
+    span = hi_off - lo_off + 2 * hue_margin
+    if span >= HUE_PERIOD - 1:
+        h_lo, h_hi = 0, H_MAX
+    else:
+        h_lo = int(np.floor(centre + lo_off - hue_margin)) % HUE_PERIOD
+        h_hi = int(np.ceil(centre + hi_off + hue_margin)) % HUE_PERIOD
+    s_lo, s_hi = np.percentile(px[:, 1], [percentile, 100 - percentile])
+    v_lo, v_hi = np.percentile(px[:, 2], [percentile, 100 - percentile])
+
+    def clip(x: float) -> int:
+        return int(np.clip(round(x), 0, SV_MAX))
+
+    return HsvRange(
+        (h_lo, clip(s_lo - sv_margin), clip(v_lo - sv_margin)),
+        (h_hi, clip(s_hi + sv_margin), clip(v_hi + sv_margin)),
+    )

@@ -1,0 +1,1 @@
+"""Pictures: annotated images and plots."""
