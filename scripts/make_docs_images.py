@@ -43,7 +43,37 @@ def main() -> None:
     region = np.ascontiguousarray(img[60:170, 70:90])
     hs_scatter(region, DOCS / "hs_scatter_red.png", suggested=suggest_hsv_range(region))
     hs_scatter(img, DOCS / "hs_scatter_scene.png", max_points=8000)
+    simulator_pictures()
     print(f"wrote pictures into {DOCS}")
+
+
+def simulator_pictures() -> None:
+    """One camera view of each shipped world, and the aisle's depth and object ids."""
+    from floorsight.sim.robot import robot_profile
+    from floorsight.sim.simulator import Simulator
+    from floorsight.viz.draw import depth_colormap, ids_colormap
+
+    views = {
+        "coloured_pillars": ("waffle", (0.0, 0.0, -0.785)),
+        "line_following": ("waffle", (None, None, None)),
+        "line_following_setup": ("waffle", (None, None, None)),
+        "supermarket_aisle": ("d435_floor", (None, None, None)),
+    }
+    for name, (profile, (x, y, yaw)) in views.items():
+        sim = Simulator(name, robot_profile(profile, (424, 240)), seed=0)
+        if x is not None or yaw is not None:
+            from floorsight.types import Pose2D
+
+            sp = sim.world.spawn
+            sim.set_pose(Pose2D(sp.x if x is None else x, sp.y if y is None else y,
+                                sp.yaw if yaw is None else yaw))
+        step = sim.sense(scan=False, object_ids=name == "supermarket_aisle")
+        assert step.frame is not None
+        write_image(DOCS / f"sim_{name}.png", step.frame.bgr)
+        if step.truth.object_ids is not None and step.frame.depth is not None:
+            write_image(DOCS / f"sim_{name}_depth.png", depth_colormap(step.frame.depth))
+            write_image(DOCS / f"sim_{name}_ids.png", ids_colormap(step.truth.object_ids))
+        sim.close()
 
 
 if __name__ == "__main__":

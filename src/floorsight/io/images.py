@@ -101,3 +101,41 @@ def image_info(path: str | Path) -> ImageInfo:
         bytes_in_memory=int(image.nbytes),
         bytes_on_disk=Path(path).stat().st_size,
     )
+
+
+def write_depth_png(path: str | Path, depth_m: np.ndarray) -> None:
+    """Save float metres (NaN invalid) as a 16-bit PNG of millimetres (0 = invalid), the
+    ``16UC1`` convention of RealSense and ROS depth images."""
+    mm = np.nan_to_num(depth_m * 1000.0, nan=0.0)
+    write_image(path, np.clip(np.round(mm), 0, 65535).astype(np.uint16))
+
+
+def read_depth(path: str | Path, unit: str = "auto") -> np.ndarray:
+    """Read a depth image as float32 metres with NaN for invalid pixels.
+
+    Args:
+        unit: ``mm`` (16-bit millimetres, 0 invalid), ``m`` (float metres), or ``auto``:
+            16-bit integer images are millimetres, float images metres.
+
+    Raises:
+        InvalidImageError: a colour image, or a dtype that fits no unit.
+    """
+    image = read_image(path, colour=False)
+    if image.ndim != 2:
+        raise InvalidImageError(
+            f"{path}: a depth image has one channel, this one has {image.shape[2]}"
+        )
+    if unit == "auto":
+        unit = "mm" if image.dtype == np.uint16 else ("m" if image.dtype.kind == "f" else "")
+    if unit == "mm" and image.dtype in (np.uint16, np.uint32, np.int32):
+        depth = image.astype(np.float32) / 1000.0
+        depth[image == 0] = np.nan
+        return depth
+    if unit == "m" and image.dtype.kind == "f":
+        depth = image.astype(np.float32)
+        depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
+        return depth
+    raise InvalidImageError(
+        f"{path}: depth of dtype {image.dtype} with unit {unit or 'auto'!r} is not known; "
+        "allowed: 16-bit millimetres (16UC1) or 32-bit float metres (32FC1)"
+    )

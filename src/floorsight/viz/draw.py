@@ -57,3 +57,32 @@ def draw_crop_box(image: np.ndarray, x: int, y: int, w: int, h: int) -> np.ndarr
     out = as_colour(image)
     cv2.rectangle(out, (x, y), (x + w - 1, y + h - 1), (255, 255, 0), _scale(out))
     return out
+
+
+def depth_colormap(depth: np.ndarray, max_m: float | None = None) -> np.ndarray:
+    """A viewable BGR picture of a depth image (near = warm, far = cool, invalid = black).
+
+    Example:
+        >>> depth_colormap(np.array([[0.5, np.nan], [1.0, 2.0]], np.float32)).shape
+        (2, 2, 3)
+    """
+    valid = np.isfinite(depth)
+    top = max_m if max_m is not None else (float(np.max(depth[valid])) if valid.any() else 1.0)
+    scaled = np.zeros(depth.shape, np.uint8)
+    scaled[valid] = np.clip(255 - depth[valid] / max(top, 1e-6) * 255, 0, 255).astype(np.uint8)
+    out = cv2.applyColorMap(scaled, cv2.COLORMAP_TURBO)
+    out[~valid] = 0
+    return out
+
+
+def ids_colormap(ids: np.ndarray) -> np.ndarray:
+    """A BGR picture of an object-id image: each id its own colour, 0 black.
+
+    Example:
+        >>> ids_colormap(np.array([[0, 1], [2, 1]], np.int32))[0, 0].tolist()
+        [0, 0, 0]
+    """
+    rng = np.random.default_rng(7)
+    palette = rng.integers(60, 256, (int(ids.max()) + 1, 3), dtype=np.uint8)
+    palette[0] = 0
+    return palette[ids]

@@ -1,0 +1,132 @@
+"""``floorsight sim …``: look at and drive the embedded simulator."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+from rich.progress import Progress
+
+from floorsight.cli.common import console
+from floorsight.errors import InvalidParameterError
+from floorsight.io.images import write_depth_png, write_image
+from floorsight.io.results import write_json
+from floorsight.io.video import FrameWriter
+from floorsight.mapping.occupancy import save_map_server
+from floorsight.sim.robot import robot_profile
+from floorsight.sim.simulator import Simulator
+from floorsight.sim.world import load_world, world_names
+from floorsight.sim.world_map import occupancy_from_world
+from floorsight.vision.crop import parse_size
+
+app = typer.Typer(help="The embedded MuJoCo simulator (a Gazebo stand-in).",
+                  no_args_is_help=True)
+
+
+def _sim(world: str, profile: str, size: str | None, x: float | None, y: float | None,
+         yaw: float | None, seed: int) -> Simulator:
+    w = load_world(world).with_spawn(x, y, yaw)
+    prof = robot_profile(profile, parse_size(size) if size else None)
+    return Simulator(w, prof, seed=seed)
+
+
+@app.command("worlds")
+def worlds() -> None:
+    """List the shipped worlds."""
+    for name in world_names():
+        w = load_world(name)
+        console.print(f"[bold]{name}[/bold]  {w.description.strip()}")
+
+
+@app.command("snapshot")
+def snapshot(
+    world: str = typer.Argument(..., help="Shipped world name or world YAML file."),
+    x: float | None = typer.Option(None, help="Robot x (m); default: the world's spawn."),
+    y: float | None = typer.Option(None, help="Robot y (m)."),
+    yaw: float | None = typer.Option(None, help="Robot heading (rad)."),
+    profile: str = typer.Option("waffle", help="Robot profile: waffle or d435_floor."),
+    size: str | None = typer.Option(None, help="Camera size WxH (default: the profile's)."),
+    seed: int = typer.Option(0, help="Noise seed."),
+    out: Path = typer.Option(Path("out/snapshot.png"), help="Colour image to write."),
+    depth: Path | None = typer.Option(None, help="Also write depth as 16-bit mm PNG here."),
+) -> None:
+    """Save what the robot's camera sees, as an image viewer's 'save' would."""
+    with _sim(world, profile, size, x, y, yaw, seed) as sim:
+        frame = sim.sense(scan=False).frame
+        assert frame is not None
+        write_image(out, frame.bgr)
+        if depth is not None and frame.depth is not None:
+            write_depth_png(depth, frame.depth)
+    console.print(f"wrote {out}" + (f" and {depth}" if depth else ""))
+
+
+def _parse_cmd(text: str) -> tuple[float, float]:
+    try:
+        v, w = (float(p) for p in text.split(","))
+    except ValueError:
+        raise InvalidParameterError(
+            f"--cmd {text!r}: expected LINEAR,ANGULAR in m/s and rad/s, e.g. 0.1,0.3"
+        ) from None
+    return v, w
+
+
+@app.command("drive")
+def drive(
+    world: str = typer.Argument(..., help="Shipped world name or world YAML file."),
+    cmd: str = typer.Option("0.1,0.0", help="Velocity command LINEAR,ANGULAR (m/s, rad/s)."),
+    seconds: float = typer.Option(5.0, help="Simulated seconds to drive."),
+    rate: float = typer.Option(15.0, help="Camera rate in Hz."),
+    x: float | None = typer.Option(None, help="Start x (m)."),
+    y: float | None = typer.Option(None, help="Start y (m)."),
+    yaw: float | None = typer.Option(None, help="Start heading (rad)."),
+    profile: str = typer.Option("waffle", help="Robot profile: waffle or d435_floor."),
+    size: str | None = typer.Option("424x240", help="Camera size WxH."),
+    seed: int = typer.Option(0, help="Noise seed."),
+    out: Path = typer.Option(Path("out/drive"), help="Output folder."),
+) -> None:
+    """Drive with a constant command; write frames, a video, the trajectory, ground truth
+    and the world's map."""
+    v, w = _parse_cmd(cmd)
+    if seconds <= 0 or rate <= 0:
+        raise InvalidParameterError("--seconds and --rate must be > 0")
+    n = max(1, math.ceil(seconds * rate))
+    trajectory = []
+    with _sim(world, profile, size, x, y, yaw, seed) as sim, \
+            FrameWriter(out, fps=rate) as frames, Progress(console=console) as progress:
+        task = progress.add_task("simulating", total=n)
+        for _ in range(n):
+            step = sim.step((v, w), 1.0 / rate)
+            assert step.frame is not None
+            frames.add(step.frame.bgr)
+            p, o = step.truth.pose, step.odom.pose
+            trajectory.append({
+                "stamp_ns": step.stamp_ns, "x": p.x, "y": p.y, "yaw": p.yaw,
+                "odom_x": o.x, "odom_y": o.y, "odom_yaw": o.yaw,
+                "collided": step.truth.collided,
+            })
+            progress.advance(task)
+        objects = [o.to_dict() for o in sim.scene.objects]
+        world_spec = sim.world
+    write_json(out / "trajectory.json", trajectory)
+    write_json(out / "ground_truth.json", {"world": world_spec.name, "objects": objects})
+    save_map_server(occupancy_from_world(world_spec), out / "map.yaml")
+    end = trajectory[-1]
+    console.print(f"{n} frames in {out}/ (frames/, video.mp4, trajectory.json, "
+                  f"ground_truth.json, map.yaml)")
+    console.print(f"end pose x={end['x']:.2f} y={end['y']:.2f} yaw={end['yaw']:.2f}")
+
+
+@app.command("map")
+def export_map(
+    world: str = typer.Argument(..., help="Shipped world name or world YAML file."),
+    resolution: float = typer.Option(0.05, help="Metres per cell."),
+    out: Path = typer.Option(Path("out/map.yaml"), help="map_server YAML to write."),
+) -> None:
+    """Export the world's occupancy grid as a ROS map_server map (YAML + PGM)."""
+    if resolution <= 0:
+        raise InvalidParameterError("--resolution must be > 0")
+    y, pgm = save_map_server(occupancy_from_world(load_world(world), resolution), out)
+    console.print(f"wrote {y} and {pgm}")
+
+

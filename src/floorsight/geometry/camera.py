@@ -1,0 +1,81 @@
+"""Pinhole camera geometry: project, deproject with depth, and rays onto the floor plane.
+
+Back-projection uses K and the depth value (z along the optical axis), never a unit ray
+times Z: ``X = (u - cx) * Z / fx``, ``Y = (v - cy) * Z / fy``.
+
+Example:
+    >>> from floorsight.types import CameraInfo
+    >>> cam = CameraInfo.from_fov(640, 480, np.deg2rad(90))
+    >>> p = deproject(cam, 319.5 + 64.0, 239.5, 2.0)      # 64 px right of centre, 2 m away
+    >>> np.round(p, 3).tolist()
+    [0.4, 0.0, 2.0]
+    >>> np.round(project(cam, p), 3).tolist()
+    [383.5, 239.5]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from floorsight.geometry.transform import Transform
+from floorsight.types import CameraInfo
+
+
+def project(cam: CameraInfo, points: np.ndarray) -> np.ndarray:
+    """Pixel coordinates (u, v) of points (3,) or (N x 3) in the optical frame (no distortion).
+
+    Points behind the camera (z <= 0) give NaN.
+    """
+    p = np.asarray(points, np.float64)
+    z = p[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = cam.fx * p[..., 0] / z + cam.cx
+        v = cam.fy * p[..., 1] / z + cam.cy
+    uv = np.stack([u, v], axis=-1)
+    uv[z <= 0] = np.nan
+    return uv
+
+
+def deproject(cam: CameraInfo, u: float | np.ndarray, v: float | np.ndarray,
+              depth: float | np.ndarray) -> np.ndarray:
+    """3-D point(s) in the optical frame of pixel(s) ``(u, v)`` with z-depth ``depth`` (m)."""
+    z = np.asarray(depth, np.float64)
+    x = (np.asarray(u, np.float64) - cam.cx) * z / cam.fx
+    y = (np.asarray(v, np.float64) - cam.cy) * z / cam.fy
+    return np.stack([x, y, z], axis=-1)
+
+
+def pixel_rays(cam: CameraInfo, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Ray directions (N x 3, z = 1) in the optical frame through pixels ``(u, v)``."""
+    u = np.asarray(u, np.float64)
+    v = np.asarray(v, np.float64)
+    return np.stack([(u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, np.ones_like(u)], axis=-1)
+
+
+def floor_depth(cam: CameraInfo, T_base_cam: Transform, shape: tuple[int, int] | None = None,
+                floor_z: float = 0.0) -> np.ndarray:
+    """Z-depth image of a flat floor at height ``floor_z`` in the base frame (NaN where the
+    pixel's ray does not hit the floor in front of the camera).
+
+    ``T_base_cam`` maps optical-frame points into the base frame.
+    """
+    h, w = shape if shape is not None else (cam.height, cam.width)
+    v, u = np.mgrid[0:h, 0:w]
+    rays = pixel_rays(cam, u.ravel(), v.ravel())  # z = 1, so the ray parameter is z-depth
+    dirs = rays @ T_base_cam.R.T
+    origin_z = T_base_cam.t[2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = (floor_z - origin_z) / dirs[:, 2]
+    z[~(z > 0)] = np.nan
+    return z.reshape(h, w).astype(np.float32)
+
+
+def floor_points(cam: CameraInfo, T_base_cam: Transform, u: np.ndarray, v: np.ndarray,
+                 floor_z: float = 0.0) -> np.ndarray:
+    """Where the rays of pixels ``(u, v)`` meet the floor plane, in the base frame (N x 3);
+    NaN rows for rays that do not go down to the floor."""
+    rays = pixel_rays(cam, np.atleast_1d(u), np.atleast_1d(v)) @ T_base_cam.R.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (floor_z - T_base_cam.t[2]) / rays[:, 2]
+    s[~(s > 0)] = np.nan
+    return T_base_cam.t + rays * s[:, None]

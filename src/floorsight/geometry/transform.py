@@ -1,0 +1,149 @@
+"""Rigid transforms in 3-D (rotation matrix + translation), with roll/pitch/yaw helpers.
+
+Convention: ``T_a_b`` maps points from frame ``b`` into frame ``a`` (``p_a = T_a_b @ p_b``),
+so ``T_a_c = T_a_b @ T_b_c``.
+
+Example:
+    >>> T = Transform.from_xyz_rpy((1, 0, 0), (0, 0, np.pi / 2))
+    >>> np.round(T.apply([1, 0, 0]), 6).tolist()
+    [1.0, 1.0, 0.0]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rotation matrix of fixed-axis roll (x), pitch (y), yaw (z): R = Rz(yaw) Ry(pitch) Rx(roll).
+
+    This is ROS's (tf's) convention.
+    """
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def matrix_to_rpy(R: np.ndarray) -> tuple[float, float, float]:
+    """Inverse of :func:`rpy_to_matrix` (pitch in [-pi/2, pi/2]).
+
+    Example:
+        >>> [round(a, 6) for a in matrix_to_rpy(rpy_to_matrix(0.1, -0.2, 0.3))]
+        [0.1, -0.2, 0.3]
+    """
+    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    roll = float(np.arctan2(R[2, 1], R[2, 2]))
+    yaw = float(np.arctan2(R[1, 0], R[0, 0]))
+    return roll, pitch, yaw
+
+
+def matrix_to_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """Unit quaternion ``(x, y, z, w)`` of a rotation matrix (ROS order).
+
+    Example:
+        >>> [round(q, 6) for q in matrix_to_quaternion(np.eye(3))]
+        [0.0, 0.0, 0.0, 1.0]
+    """
+    m = R
+    t = m[0, 0] + m[1, 1] + m[2, 2]
+    if t > 0:
+        s = 0.5 / np.sqrt(t + 1.0)
+        w, x, y, z = 0.25 / s, (m[2, 1] - m[1, 2]) * s, (m[0, 2] - m[2, 0]) * s, (
+            m[1, 0] - m[0, 1]) * s
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (
+            m[0, 2] + m[2, 0]) / s
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (
+            m[1, 2] + m[2, 1]) / s
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (
+            m[1, 2] + m[2, 1]) / s, 0.25 * s
+    q = np.array([x, y, z, w])
+    q /= np.linalg.norm(q)
+    if q[3] < 0:
+        q = -q
+    return float(q[0]), float(q[1]), float(q[2]), float(q[3])
+
+
+def quaternion_to_matrix(q: Sequence[float]) -> np.ndarray:
+    """Rotation matrix of a quaternion ``(x, y, z, w)``."""
+    x, y, z, w = (float(v) for v in q)
+    n = x * x + y * y + z * z + w * w
+    s = 2.0 / n if n > 0 else 0.0
+    return np.array(
+        [
+            [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+        ]
+    )
+
+
+# Rotation from an optical frame (z forward, x right, y down) into its link frame
+# (x forward, y left, z up): the columns are the optical axes in link coordinates.
+R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class Transform:
+    """A rigid transform: ``p' = R p + t``."""
+
+    R: np.ndarray
+    t: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "R", np.asarray(self.R, np.float64).reshape(3, 3))
+        object.__setattr__(self, "t", np.asarray(self.t, np.float64).reshape(3))
+
+    @classmethod
+    def identity(cls) -> Transform:
+        """The transform that changes nothing."""
+        return cls(np.eye(3), np.zeros(3))
+
+    @classmethod
+    def from_xyz_rpy(cls, xyz: Sequence[float], rpy: Sequence[float]) -> Transform:
+        """From a translation and fixed-axis roll, pitch, yaw (radians)."""
+        return cls(rpy_to_matrix(*rpy), np.asarray(xyz, np.float64))
+
+    @classmethod
+    def from_matrix(cls, T: np.ndarray) -> Transform:
+        """From a 4x4 homogeneous matrix."""
+        return cls(T[:3, :3], T[:3, 3])
+
+    def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous matrix."""
+        T = np.eye(4)
+        T[:3, :3] = self.R
+        T[:3, 3] = self.t
+        return T
+
+    def __matmul__(self, other: Transform) -> Transform:
+        return Transform(self.R @ other.R, self.R @ other.t + self.t)
+
+    def inverse(self) -> Transform:
+        """The transform the other way round."""
+        return Transform(self.R.T, -self.R.T @ self.t)
+
+    def apply(self, points: np.ndarray | Sequence[float]) -> np.ndarray:
+        """Transform one point (3,) or many (N x 3)."""
+        p = np.asarray(points, np.float64)
+        return p @ self.R.T + self.t
+
+    def xyz_rpy(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Translation and roll, pitch, yaw."""
+        x, y, z = (float(v) for v in self.t)
+        return (x, y, z), matrix_to_rpy(self.R)

@@ -1,0 +1,1 @@
+"""Maps: occupancy grids (map_server format) and the garbage map."""

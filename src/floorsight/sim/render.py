@@ -1,0 +1,105 @@
+"""Headless RGB-D rendering of one fixed camera, on MuJoCo's public rendering API.
+
+Colour comes from a full (lit, reflective) pass; depth from a segmentation-mode pass, as
+MuJoCo's own ``Renderer`` does: the depth buffer of the lit pass is off by millimetres to
+centimetres on planes, the flat pass is exact to float precision (and cheap: no lighting,
+no reflections). The segmentation pass also yields the per-pixel geom ids, at no extra cost.
+
+Example:
+    >>> import mujoco
+    >>> m = mujoco.MjModel.from_xml_string(
+    ...     '<mujoco><worldbody><geom type="plane" size="1 1 .1"/>'
+    ...     '<camera name="c" pos="0 0 1"/></worldbody></mujoco>')
+    >>> d = mujoco.MjData(m); mujoco.mj_forward(m, d)
+    >>> r = RgbdRenderer(m, 32, 24)
+    >>> rgb, depth, _ = r.render(d, 0)
+    >>> round(float(depth[12, 16]), 3)
+    1.0
+    >>> r.close()
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco
+from mujoco import gl_context
+
+
+class RgbdRenderer:
+    """Offscreen renderer of one fixed camera: ``render`` gives (RGB uint8, z-depth m)."""
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
+        self._model = model
+        self.width, self.height = width, height
+        self._gl: gl_context.GLContext | None = gl_context.GLContext(width, height)
+        self._gl.make_current()
+        self._scene = mujoco.MjvScene(model=model, maxgeom=20000)
+        self._option = mujoco.MjvOption()
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._ctx = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100.value)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._ctx)
+        self._ctx.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.empty((height, width, 3), np.uint8)
+        self._depth = np.empty((height, width), np.float32)
+        extent = model.stat.extent
+        znear = np.float32(model.vis.map.znear * extent)
+        zfar = np.float32(model.vis.map.zfar * extent)
+        c = -(zfar + znear) / (zfar - znear)
+        d = -(np.float32(2) * zfar * znear) / (zfar - znear)
+        # Reversed-Z depth buffer (MuJoCo's ZEROFAR map): z = d' / (buffer + c').
+        self._c = float(np.float32(-0.5) * c - np.float32(0.5))
+        self._d = float(np.float32(-0.5) * d)
+
+    def _update(self, data: mujoco.MjData, camera_id: int) -> None:
+        if self._gl is None:
+            raise RuntimeError("the renderer was closed")
+        self._gl.make_current()
+        self._camera.fixedcamid = camera_id
+        mujoco.mjv_updateScene(self._model, data, self._option, None, self._camera,
+                               mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
+
+    def render(self, data: mujoco.MjData, camera_id: int, *, segmentation: bool = False
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Colour (H x W x 3 RGB uint8), z-depth (H x W float32 m) and, when asked, the
+        per-pixel geom id (int32, -1 for nothing)."""
+        self._update(data, camera_id)
+        mujoco.mjr_render(self._rect, self._scene, self._ctx)
+        mujoco.mjr_readPixels(self._rgb, None, self._rect, self._ctx)
+        rgb = self._rgb[::-1].copy()
+        flags = self._scene.flags
+        old = flags.copy()
+        flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = True
+        flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = True
+        try:
+            mujoco.mjr_render(self._rect, self._scene, self._ctx)
+            mujoco.mjr_readPixels(self._rgb if segmentation else None, self._depth,
+                                  self._rect, self._ctx)
+        finally:
+            np.copyto(flags, old)
+        depth = (self._d / (self._depth[::-1].astype(np.float64) + self._c)).astype(np.float32)
+        return rgb, depth, self._geom_ids() if segmentation else None
+
+    def _geom_ids(self) -> np.ndarray:
+        img = self._rgb[::-1].astype(np.int64)
+        segid = img[..., 0] + (img[..., 1] << 8) + (img[..., 2] << 16)
+        n = self._scene.ngeom
+        table = np.full(n + 2, -1, np.int32)
+        for g in self._scene.geoms[:n]:
+            if g.segid != -1 and g.objtype == int(mujoco.mjtObj.mjOBJ_GEOM):
+                table[g.segid + 1] = g.objid
+        return table[np.clip(segid, 0, n + 1)]
+
+    def close(self) -> None:
+        """Free the GL context."""
+        if self._gl is not None:
+            self._gl.make_current()
+            self._ctx.free()
+            self._gl.free()
+            self._gl = None

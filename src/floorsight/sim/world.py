@@ -1,0 +1,356 @@
+"""Worlds are data: a YAML file, validated on load, that declares the floor, walls,
+obstacles, painted lines, a finish marker, lamps, garbage and the robot's spawn.
+
+A bad key or value gets one :class:`~floorsight.errors.ConfigError` naming the file, the key
+and what is allowed.
+
+Example:
+    >>> w = load_world("coloured_pillars")
+    >>> [c.name for c in w.cylinders]
+    ['turquoise', 'green', 'blue', 'red']
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from floorsight.errors import ConfigError
+
+# Named colours (RGB, 0-1) that world files may use instead of [r, g, b].
+NAMED_COLOURS: dict[str, tuple[float, float, float]] = {
+    "red": (1.0, 0.0, 0.0),
+    "green": (0.0, 0.8, 0.0),
+    "blue": (0.0, 0.0, 1.0),
+    "turquoise": (0.0, 0.8, 0.8),
+    "yellow": (1.0, 0.85, 0.0),
+    "magenta": (1.0, 0.0, 1.0),
+    "white": (1.0, 1.0, 1.0),
+    "black": (0.0, 0.0, 0.0),
+    "grey": (0.5, 0.5, 0.5),
+    "dark_grey": (0.12, 0.12, 0.13),
+    "wood": (0.55, 0.4, 0.25),
+}
+
+GARBAGE_KINDS = (
+    "paper_flat",
+    "paper_crumpled",
+    "can_standing",
+    "can_lying",
+    "bottle",
+    "wrapper_shiny",
+    "fruit_peel",
+    "dark_item",
+)
+
+
+def _colour(value: object) -> tuple[float, float, float]:
+    if isinstance(value, str):
+        if value not in NAMED_COLOURS:
+            raise ValueError(
+                f"colour {value!r} is not known; use [r, g, b] in 0-1 or one of "
+                f"{', '.join(NAMED_COLOURS)}"
+            )
+        return NAMED_COLOURS[value]
+    if isinstance(value, list | tuple) and len(value) == 3:
+        rgb = tuple(float(v) for v in value)
+        if all(0.0 <= c <= 1.0 for c in rgb):
+            return rgb[0], rgb[1], rgb[2]
+    raise ValueError("colour must be [r, g, b] with each value in 0-1, or a colour name")
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+Colour = tuple[float, float, float]
+
+
+class Floor(_Spec):
+    """The floor: a rectangle centred on the origin."""
+
+    size: tuple[float, float] = (4.0, 4.0)
+    colour: Colour = (0.6, 0.6, 0.6)
+    texture: Literal["none", "checker", "speckle", "tiles"] = "none"
+    texture_colour: Colour = (0.5, 0.5, 0.5)
+    reflectance: float = Field(0.0, ge=0.0, le=1.0)
+    specular: float = Field(0.1, ge=0.0, le=1.0)
+    shininess: float = Field(0.1, ge=0.0, le=1.0)
+
+    _c = field_validator("colour", "texture_colour", mode="before")(_colour)
+
+    @field_validator("size")
+    @classmethod
+    def _positive(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if min(v) <= 0:
+            raise ValueError("floor size must be two positive lengths in metres")
+        return v
+
+
+class Wall(_Spec):
+    """A straight wall from ``start`` to ``end`` (metres)."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    height: float = Field(0.5, gt=0)
+    thickness: float = Field(0.05, gt=0)
+    colour: Colour = (0.85, 0.85, 0.85)
+
+    _c = field_validator("colour", mode="before")(_colour)
+
+
+class Cylinder(_Spec):
+    """An upright cylinder standing on the floor (a pillar)."""
+
+    name: str
+    position: tuple[float, float]
+    radius: float = Field(0.15, gt=0)
+    height: float = Field(0.5, gt=0)
+    colour: Colour = (0.5, 0.5, 0.5)
+
+    _c = field_validator("colour", mode="before")(_colour)
+
+
+class Box(_Spec):
+    """A box standing on the floor (a shelf, a crate)."""
+
+    name: str
+    position: tuple[float, float]
+    size: tuple[float, float, float]
+    yaw: float = 0.0
+    colour: Colour = (0.5, 0.5, 0.5)
+    kind: Literal["obstacle", "shelf", "finish"] = "obstacle"
+
+    _c = field_validator("colour", mode="before")(_colour)
+
+
+class Line(_Spec):
+    """A painted line: a polyline of ``points`` with ``width`` metres, optionally smoothed
+    into a Catmull-Rom curve through the points."""
+
+    points: list[tuple[float, float]] = Field(min_length=2)
+    width: float = Field(0.05, gt=0)
+    colour: Colour = (1.0, 0.0, 1.0)
+    smooth: bool = False
+    closed: bool = False
+    kind: Literal["track", "marking"] = "track"
+
+    _c = field_validator("colour", mode="before")(_colour)
+
+    def polyline(self, spacing: float = 0.05) -> np.ndarray:
+        """The line's centre as an N x 2 array (smoothed when ``smooth``)."""
+        pts = np.asarray(self.points, np.float64)
+        if self.closed:
+            pts = np.vstack([pts, pts[:1]])
+        if not self.smooth or len(pts) < 3:
+            return pts
+        return catmull_rom(pts, spacing)
+
+
+class Lamp(_Spec):
+    """A ceiling lamp: a light and a glowing panel that a glossy floor mirrors."""
+
+    position: tuple[float, float, float]
+    size: tuple[float, float] = (0.8, 0.25)
+    intensity: float = Field(0.5, ge=0.0, le=1.0)
+
+
+class Garbage(_Spec):
+    """One litter item on the floor."""
+
+    kind: Literal[
+        "paper_flat", "paper_crumpled", "can_standing", "can_lying", "bottle",
+        "wrapper_shiny", "fruit_peel", "dark_item",
+    ]
+    position: tuple[float, float]
+    yaw: float = 0.0
+    scale: float = Field(1.0, gt=0.2, le=3.0)
+    colour: Colour | None = None
+
+    @field_validator("colour", mode="before")
+    @classmethod
+    def _c(cls, v: object) -> Colour | None:
+        return None if v is None else _colour(v)
+
+
+class GarbageScatter(_Spec):
+    """Scatter ``count`` items of ``kinds`` at random inside ``region`` with ``seed``."""
+
+    count: int = Field(ge=0, le=200)
+    region: tuple[tuple[float, float], tuple[float, float]]
+    kinds: list[str] = Field(default_factory=lambda: list(GARBAGE_KINDS))
+    min_spacing: float = Field(0.35, ge=0.0)
+    seed: int = 0
+
+    @field_validator("kinds")
+    @classmethod
+    def _kinds(cls, v: list[str]) -> list[str]:
+        bad = [k for k in v if k not in GARBAGE_KINDS]
+        if bad:
+            raise ValueError(f"unknown garbage kind(s) {bad}; allowed: {', '.join(GARBAGE_KINDS)}")
+        return v
+
+
+class Spawn(_Spec):
+    """The robot's start pose."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+
+
+class World(_Spec):
+    """A whole world."""
+
+    name: str
+    description: str = ""
+    floor: Floor = Field(default_factory=lambda: Floor())
+    walls: list[Wall] = []
+    cylinders: list[Cylinder] = []
+    boxes: list[Box] = []
+    lines: list[Line] = []
+    lamps: list[Lamp] = []
+    garbage: list[Garbage] = []
+    scatter_garbage: GarbageScatter | None = None
+    spawn: Spawn = Field(default_factory=lambda: Spawn())
+    sky: Colour = (0.6, 0.65, 0.7)
+    ambient: float = Field(0.35, ge=0.0, le=1.0)
+
+    _c = field_validator("sky", mode="before")(_colour)
+
+    def with_spawn(self, x: float | None = None, y: float | None = None,
+                   yaw: float | None = None) -> World:
+        """A copy with the spawn pose changed where a value is given."""
+        s = self.spawn
+        spawn = Spawn(x=s.x if x is None else x, y=s.y if y is None else y,
+                      yaw=s.yaw if yaw is None else yaw)
+        return self.model_copy(update={"spawn": spawn})
+
+    def all_garbage(self, seed: int | None = None) -> list[Garbage]:
+        """The listed items plus the scattered ones (``seed`` overrides the file's seed)."""
+        items = list(self.garbage)
+        sc = self.scatter_garbage
+        if sc is None or sc.count == 0:
+            return items
+        rng = np.random.default_rng(sc.seed if seed is None else seed)
+        (x0, y0), (x1, y1) = sc.region
+        placed = [np.array(g.position) for g in items]
+        tries = 0
+        while len(items) < len(self.garbage) + sc.count and tries < 100 * sc.count:
+            tries += 1
+            p = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+            if any(np.linalg.norm(p - q) < sc.min_spacing for q in placed):
+                continue
+            placed.append(p)
+            items.append(Garbage(
+                kind=sc.kinds[int(rng.integers(len(sc.kinds)))],
+                position=(float(p[0]), float(p[1])),
+                yaw=float(rng.uniform(-math.pi, math.pi)),
+                scale=float(rng.uniform(0.85, 1.2)),
+            ))
+        return items
+
+    def track(self) -> np.ndarray | None:
+        """The centre polyline of the first ``track`` line (for cross-track error)."""
+        for line in self.lines:
+            if line.kind == "track":
+                return line.polyline()
+        return None
+
+    def finish(self) -> Box | None:
+        """The finish marker, if the world has one."""
+        return next((b for b in self.boxes if b.kind == "finish"), None)
+
+
+def catmull_rom(points: np.ndarray, spacing: float) -> np.ndarray:
+    """A centripetal-free (uniform) Catmull-Rom curve through ``points``, sampled about every
+    ``spacing`` metres.
+
+    Example:
+        >>> c = catmull_rom(np.array([[0, 0], [1, 0], [2, 0]], float), 0.1)
+        >>> c[0].tolist(), c[-1].tolist()
+        ([0.0, 0.0], [2.0, 0.0])
+    """
+    p = np.vstack([2 * points[0] - points[1], points, 2 * points[-1] - points[-2]])
+    out = [points[:1]]
+    for i in range(1, len(p) - 2):
+        p0, p1, p2, p3 = p[i - 1], p[i], p[i + 1], p[i + 2]
+        n = max(2, math.ceil(np.linalg.norm(p2 - p1) / spacing))
+        t = np.linspace(0, 1, n + 1)[1:, None]
+        seg = 0.5 * (
+            2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t**2
+            + (-p0 + 3 * p1 - 3 * p2 + p3) * t**3
+        )
+        out.append(seg)
+    return np.vstack(out)
+
+
+def world_names() -> list[str]:
+    """Names of the shipped worlds."""
+    folder = resources.files("floorsight").joinpath("sim/worlds")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_world(name_or_path: str | Path) -> World:
+    """Load a shipped world by name, or a world YAML file by path.
+
+    Raises:
+        ConfigError: naming the file, the key and what is allowed.
+    """
+    text, source = _world_text(name_or_path)
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{source}: not valid YAML ({err})") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{source}: a world file must be a mapping with at least 'name'")
+    try:
+        return World.model_validate(raw)
+    except ValidationError as err:
+        first = err.errors()[0]
+        key = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        msg = first["msg"].removeprefix("Value error, ")
+        if first["type"] == "extra_forbidden":
+            msg = "unknown key; allowed here: " + _allowed_keys(raw, first["loc"])
+        more = f" (and {len(err.errors()) - 1} more)" if len(err.errors()) > 1 else ""
+        raise ConfigError(f"{source}: key '{key}': {msg}{more}") from None
+
+
+def _allowed_keys(raw: dict, loc: tuple) -> str:
+    model: type[BaseModel] = World
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(str(part))
+        if field is None:
+            break
+        ann = field.annotation
+        inner = getattr(ann, "__args__", (ann,))
+        for candidate in inner:
+            if isinstance(candidate, type) and issubclass(candidate, BaseModel):
+                model = candidate
+                break
+    return ", ".join(model.model_fields)
+
+
+def _world_text(name_or_path: str | Path) -> tuple[str, str]:
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        try:
+            return p.read_text(), str(p)
+        except OSError as err:
+            raise ConfigError(f"{p}: cannot read the world file ({err.strerror})") from None
+    name = str(name_or_path)
+    if name not in world_names():
+        raise ConfigError(
+            f"world {name!r} is neither a file nor a shipped world; shipped: "
+            f"{', '.join(world_names())}"
+        )
+    text = resources.files("floorsight").joinpath(f"sim/worlds/{name}.yaml").read_text()
+    return text, f"floorsight/sim/worlds/{name}.yaml"

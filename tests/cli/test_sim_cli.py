@@ -1,0 +1,44 @@
+"""``floorsight sim`` as a user runs it."""
+
+from __future__ import annotations
+
+import json
+
+from floorsight.io.images import read_depth, read_image
+from floorsight.mapping.occupancy import load_map_server
+from tests.cli.test_cli import run
+
+
+def test_snapshot_writes_colour_and_depth(capsys, tmp_path):
+    code, _, err = run(capsys, "sim", "snapshot", "line_following", "--x", "3", "--y", "-3",
+                       "--yaw", "0", "--size", "160x90", "--out", str(tmp_path / "s.png"),
+                       "--depth", str(tmp_path / "d.png"))
+    assert code == 0, err
+    assert read_image(tmp_path / "s.png").shape == (90, 160, 3)
+    depth = read_depth(tmp_path / "d.png")
+    assert depth.shape == (90, 160) and 0.1 < float(depth[-1, 80]) < 1.0
+
+
+def test_drive_writes_frames_video_trajectory_truth_and_map(capsys, tmp_path):
+    out = tmp_path / "drive"
+    code, _, err = run(capsys, "sim", "drive", "coloured_pillars", "--cmd", "0.2,0.0",
+                       "--seconds", "1", "--rate", "10", "--size", "80x60", "--out", str(out))
+    assert code == 0, err
+    traj = json.loads((out / "trajectory.json").read_text())
+    assert len(traj) == 10
+    assert 0.1 < traj[-1]["x"] < 0.2                 # 0.2 m/s for 1 s, with acceleration
+    truth = json.loads((out / "ground_truth.json").read_text())
+    assert {o["name"] for o in truth["objects"]} >= {"blue", "red", "green", "turquoise"}
+    assert len(list((out / "frames").glob("*.png"))) == 10
+    assert (out / "video.mp4").stat().st_size > 0
+    grid = load_map_server(out / "map.yaml")
+    assert grid.is_occupied(0.6, 0.6)
+
+
+def test_bad_sim_arguments(capsys, tmp_path):
+    code, _, err = run(capsys, "sim", "drive", "coloured_pillars", "--cmd", "fast",
+                       "--out", str(tmp_path))
+    assert code == 2 and "LINEAR,ANGULAR" in err
+    code, _, err = run(capsys, "sim", "snapshot", "coloured_pillars", "--profile", "roomba",
+                       "--out", str(tmp_path / "x.png"))
+    assert code == 2 and "allowed: waffle, d435_floor" in err
