@@ -30,3 +30,11 @@ class ImageReadError(FloorsightError, OSError):
 
 class ConfigError(FloorsightError, ValueError):
     """A configuration file (YAML) is missing, malformed, or holds a bad value."""
+
+
+class TransformLookupError(FloorsightError, LookupError):
+    """A transform is not known at the asked time stamp (or the frames are not connected)."""
+
+
+class BagError(FloorsightError, ValueError):
+    """A recording is missing, unreadable, or lacks the topics a command needs."""

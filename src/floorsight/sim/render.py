@@ -97,9 +97,22 @@ class RgbdRenderer:
         return table[np.clip(segid, 0, n + 1)]
 
     def close(self) -> None:
-        """Free the GL context."""
-        if self._gl is not None:
-            self._gl.make_current()
-            self._ctx.free()
-            self._gl.free()
-            self._gl = None
+        """Free the GL objects and the context.
+
+        The GL objects are freed with this renderer's own context current: freeing them
+        under another context would delete *that* context's objects (GL names are reused
+        between contexts), which garbles another simulator's images.
+        """
+        gl = self._gl
+        if gl is None:
+            return
+        self._gl = None
+        gl.make_current()
+        self._ctx.free()
+        gl.free()
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: GL may already be gone
+            pass

@@ -1,0 +1,1 @@
+"""Controllers and behaviours: pure state machines from observations to velocity commands."""

@@ -1,0 +1,312 @@
+"""The garbage map: repeated sightings fused into one item each, with stable ids.
+
+Each detection is gated to the nearest track (one detection per track per frame); a track
+keeps a running position estimate and its sightings. A track is *confirmed*, and only then
+given its id (1, 2, 3 … in order of confirmation, never reused), when it has been seen
+``confirm_sightings`` times from viewpoints at least ``min_travel_m`` apart while staying put:
+things that move across the floor as the robot moves (lamp reflections on a glossy floor
+drift at about 0.9 m per metre the robot drives) are voted 'moving', over a sliding window of
+sightings, and never confirmed. Unconfirmed tracks not seen for
+``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged.
+
+Example:
+    >>> from floorsight.mapping.localise import Detection
+    >>> gm = GarbageMap()
+    >>> for i in range(4):     # the same can seen from four places 15 cm apart
+    ...     d = Detection(i * 10**8, 1.0, 0.5, np.eye(2) * 1e-4, (0, 0, 1, 1), (0, 0), 1,
+    ...                   (0, 0, 200), "can", 0.9, (0.15 * i, 0.0))
+    ...     _ = gm.update([d], i * 10**8)
+    >>> [(it.id, round(it.x, 2), it.sightings) for it in gm.items()]
+    [(1, 1.0, 4)]
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from floorsight.errors import ConfigError
+from floorsight.io.results import write_json, write_text_atomic
+from floorsight.mapping.localise import Detection
+from floorsight.mapping.occupancy import OccupancyGrid
+
+
+@dataclass(frozen=True)
+class MapParams:
+    """How detections are fused (metres, seconds)."""
+
+    gate_m: float = 0.15
+    confirm_sightings: int = 4
+    min_travel_m: float = 0.3
+    max_spread_m: float = 0.05
+    max_drift_ratio: float = 0.3
+    window: int = 6
+    window_travel_m: float = 0.06
+    max_window_drift: float = 0.6
+    stale_s: float = 3.0
+    merge_m: float = 0.08
+    max_history: int = 200
+
+
+@dataclass
+class GarbageItem:
+    """One item of the map (a track until confirmed)."""
+
+    key: int
+    x: float
+    y: float
+    cov: np.ndarray
+    first_ns: int
+    last_ns: int
+    id: int = 0
+    sightings: int = 1
+    confirmed: bool = False
+    moving: bool = False
+    moving_votes: int = 0
+    kinds: Counter = field(default_factory=Counter)
+    colour_bgr: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    size_m: tuple[float, float] | None = None
+    height_m: float | None = None
+    history: list[tuple[float, float, float, float]] = field(default_factory=list)
+
+    @property
+    def kind(self) -> str:
+        """The most frequent kind guess."""
+        return self.kinds.most_common(1)[0][0] if self.kinds else "unknown"
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly form."""
+        return {
+            "id": self.id, "position": [self.x, self.y], "cov": self.cov.tolist(),
+            "sightings": self.sightings, "first_seen_ns": self.first_ns,
+            "last_seen_ns": self.last_ns, "kind": self.kind,
+            "colour_bgr": list(self.colour_bgr),
+            "size_m": None if self.size_m is None else list(self.size_m),
+            "height_m": self.height_m,
+        }
+
+
+class GarbageMap:
+    """Fuses detections (all in one map frame) into confirmed garbage items."""
+
+    def __init__(self, params: MapParams = MapParams(), grid: OccupancyGrid | None = None,
+                 frame_id: str = "map") -> None:
+        self.params = params
+        self.grid = grid
+        self.frame_id = frame_id
+        self._tracks: list[GarbageItem] = []
+        self._next_key = 1
+        self._next_id = 1
+        self.rejected_occupied = 0
+
+    # -- fusion ------------------------------------------------------------------------
+
+    def update(self, detections: list[Detection], stamp_ns: int) -> list[GarbageItem]:
+        """Fuse one frame's detections; returns the items confirmed by this update."""
+        p = self.params
+        dets = []
+        for d in detections:
+            if self.grid is not None and self.grid.is_occupied(d.x, d.y):
+                self.rejected_occupied += 1
+                continue
+            dets.append(d)
+        pairs = []
+        for i, d in enumerate(dets):
+            for j, t in enumerate(self._tracks):
+                dist = math.hypot(d.x - t.x, d.y - t.y)
+                if dist < p.gate_m:
+                    pairs.append((dist, i, j))
+        pairs.sort()
+        used_d: set[int] = set()
+        used_t: set[int] = set()
+        for _, i, j in pairs:
+            if i in used_d or j in used_t:
+                continue
+            used_d.add(i)
+            used_t.add(j)
+            self._absorb(self._tracks[j], dets[i])
+        for i, d in enumerate(dets):
+            if i not in used_d:
+                self._tracks.append(self._new_track(d))
+        newly = [t for t in self._tracks if not t.confirmed and self._confirmable(t)]
+        for t in newly:
+            t.confirmed = True
+            t.id = self._next_id
+            self._next_id += 1
+        stale = int(p.stale_s * 1e9)
+        self._tracks = [t for t in self._tracks
+                        if t.confirmed or stamp_ns - t.last_ns <= stale]
+        self._merge()
+        return newly
+
+    def _new_track(self, d: Detection) -> GarbageItem:
+        t = GarbageItem(self._next_key, d.x, d.y, d.cov.copy(), d.stamp_ns, d.stamp_ns)
+        self._next_key += 1
+        self._note(t, d)
+        return t
+
+    def _absorb(self, t: GarbageItem, d: Detection) -> None:
+        # Inverse-covariance weighted fusion (a static Kalman update).
+        info_t = np.linalg.inv(t.cov + np.eye(2) * 1e-9)
+        info_d = np.linalg.inv(d.cov + np.eye(2) * 1e-9)
+        cov = np.linalg.inv(info_t + info_d)
+        mean = cov @ (info_t @ [t.x, t.y] + info_d @ [d.x, d.y])
+        t.x, t.y, t.cov = float(mean[0]), float(mean[1]), cov
+        t.sightings += 1
+        t.last_ns = max(t.last_ns, d.stamp_ns)
+        self._note(t, d)
+
+    def _note(self, t: GarbageItem, d: Detection) -> None:
+        t.kinds[d.kind] += 1
+        t.colour_bgr = d.colour_bgr
+        if d.length_m is not None and d.width_m is not None:
+            t.size_m = (d.length_m, d.width_m)
+        if d.height_m is not None:
+            t.height_m = d.height_m
+        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1]))
+        if len(t.history) > self.params.max_history:
+            t.history.pop(0)
+        self._check_motion(t)
+
+    def _check_motion(self, t: GarbageItem) -> None:
+        """Vote 'moving' when the latest sightings follow the robot (a reflection)."""
+        p = self.params
+        if len(t.history) < p.window or t.confirmed:
+            return
+        h = np.array(t.history[-p.window:])
+        view = h[:, 2:]
+        if float(np.linalg.norm(view.max(axis=0) - view.min(axis=0))) < p.window_travel_m:
+            return
+        if _drift_ratio(h[:, :2], view) > p.max_window_drift:
+            t.moving_votes += 1
+            if t.moving_votes >= 2:
+                t.moving = True
+
+    def _confirmable(self, t: GarbageItem) -> bool:
+        p = self.params
+        if t.sightings < p.confirm_sightings or t.moving:
+            return False
+        h = np.array(t.history)
+        pos, view = h[:, :2], h[:, 2:]
+        travel = float(np.linalg.norm(view.max(axis=0) - view.min(axis=0)))
+        if travel < p.min_travel_m:
+            return False
+        if _drift_ratio(pos, view) > p.max_drift_ratio:
+            return False
+        spread = float(np.sqrt(np.mean(np.sum((pos - pos.mean(axis=0)) ** 2, axis=1))))
+        return spread <= p.max_spread_m
+
+    def _merge(self) -> None:
+        conf = sorted((t for t in self._tracks if t.confirmed), key=lambda t: t.id)
+        gone: set[int] = set()
+        for i, a in enumerate(conf):
+            if a.key in gone:
+                continue
+            for b in conf[i + 1:]:
+                if b.key in gone or math.hypot(a.x - b.x, a.y - b.y) > self.params.merge_m:
+                    continue
+                n = a.sightings + b.sightings
+                a.x = (a.x * a.sightings + b.x * b.sightings) / n
+                a.y = (a.y * a.sightings + b.y * b.sightings) / n
+                a.sightings = n
+                a.kinds.update(b.kinds)
+                a.first_ns, a.last_ns = min(a.first_ns, b.first_ns), max(a.last_ns, b.last_ns)
+                gone.add(b.key)
+        if gone:
+            self._tracks = [t for t in self._tracks if t.key not in gone]
+
+    # -- results -----------------------------------------------------------------------
+
+    def items(self, confirmed_only: bool = True) -> list[GarbageItem]:
+        """The confirmed items in id order (all tracks with ``confirmed_only=False``)."""
+        ts = [t for t in self._tracks if t.confirmed or not confirmed_only]
+        return sorted(ts, key=lambda t: (not t.confirmed, t.id, t.key))
+
+    def to_dict(self) -> dict[str, object]:
+        """The confirmed items as saved in ``garbage.json``."""
+        return {"frame_id": self.frame_id, "items": [t.to_dict() for t in self.items()]}
+
+    def save(self, path: str | Path) -> None:
+        """Write ``garbage.json`` atomically (temporary file, then rename)."""
+        write_json(path, self.to_dict())
+
+    @classmethod
+    def load(cls, path: str | Path, params: MapParams = MapParams()) -> GarbageMap:
+        """Read a saved map (confirmed items keep their ids; new ones continue after them).
+
+        Raises:
+            ConfigError: naming the file and what is wrong.
+        """
+        try:
+            raw = json.loads(Path(path).read_text())
+            gm = cls(params, frame_id=str(raw.get("frame_id", "map")))
+            for it in raw["items"]:
+                x, y = (float(v) for v in it["position"])
+                t = GarbageItem(gm._next_key, x, y, np.array(it["cov"], float),
+                                int(it["first_seen_ns"]), int(it["last_seen_ns"]),
+                                id=int(it["id"]), sightings=int(it["sightings"]),
+                                confirmed=True)
+                t.kinds[str(it.get("kind", "unknown"))] += 1
+                size = it.get("size_m")
+                t.size_m = None if size is None else (float(size[0]), float(size[1]))
+                t.height_m = it.get("height_m")
+                t.colour_bgr = tuple(it.get("colour_bgr", (0, 0, 0)))  # type: ignore[assignment]
+                gm._tracks.append(t)
+                gm._next_key += 1
+                gm._next_id = max(gm._next_id, t.id + 1)
+        except OSError as err:
+            raise ConfigError(f"{path}: cannot read the garbage map ({err.strerror})") from None
+        except (ValueError, KeyError, TypeError) as err:
+            raise ConfigError(f"{path}: not a floorsight garbage map ({err})") from None
+        return gm
+
+    def to_geojson(self) -> dict[str, object]:
+        """A GeoJSON FeatureCollection of Points; coordinates are map-frame metres (x, y)."""
+        return {
+            "type": "FeatureCollection",
+            "properties": {"frame_id": self.frame_id, "units": "m"},
+            "features": [
+                {"type": "Feature", "id": t.id,
+                 "geometry": {"type": "Point", "coordinates": [t.x, t.y]},
+                 "properties": {k: v for k, v in t.to_dict().items() if k != "position"}}
+                for t in self.items()
+            ],
+        }
+
+    def save_geojson(self, path: str | Path) -> None:
+        """Write the GeoJSON export atomically."""
+        write_json(path, self.to_geojson())
+
+    def to_csv(self) -> str:
+        """The confirmed items as CSV: id, x, y, kind, sightings, first/last seen."""
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(["id", "x", "y", "kind", "sightings", "first_seen_ns", "last_seen_ns"])
+        for t in self.items():
+            w.writerow([t.id, f"{t.x:.4f}", f"{t.y:.4f}", t.kind, t.sightings, t.first_ns,
+                        t.last_ns])
+        return buf.getvalue()
+
+    def save_csv(self, path: str | Path) -> None:
+        """Write the CSV export atomically."""
+        write_text_atomic(path, self.to_csv())
+
+
+def _drift_ratio(pos: np.ndarray, view: np.ndarray) -> float:
+    """How far the sightings moved per metre the viewpoint moved (0 for a static item,
+    about 0.9 for a ceiling lamp's reflection on the floor)."""
+    dv = view - view.mean(axis=0)
+    var = float(np.sum(dv * dv))
+    if var < 1e-9:
+        return 0.0
+    dp = pos - pos.mean(axis=0)
+    # Least-squares slope of sighting position on viewpoint position (a 2x2 map).
+    A, *_ = np.linalg.lstsq(dv, dp, rcond=None)
+    return float(np.linalg.norm(A, 2))

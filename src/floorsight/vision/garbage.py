@@ -1,0 +1,401 @@
+"""Segmenting litter on a supermarket floor: the reference (``thesis``) pipeline and the
+``floor`` pipeline that fixes what the reference gets wrong.
+
+``thesis``: lower half → grey → 3x3 blur → top-hat (15 px ellipse) → Otsu → open 3x3 →
+dilate 5x5 → copy the colour image through that mask → RGB >= 153 on all channels, plus the
+inverted YCrCb range (Y 0-215, Cb 115-255) → open 3x3 → dilate 5x5 → contours → centroids.
+
+``floor`` (default) works at a fixed processing width, keeps only pixels on the floor plane
+within a working distance (from depth, or from the camera mount for RGB only), finds bright,
+dark and coloured things against the floor's own appearance plus anything standing up from
+the floor in depth, and rejects long thin straight marks and items of implausible real
+size. Lamp reflections look like paper in one frame; they move across the floor as the robot
+moves, which the garbage map uses to reject them (:mod:`floorsight.mapping.garbage_map`).
+
+Example:
+    >>> import numpy as np, cv2
+    >>> img = np.full((120, 160, 3), 30, np.uint8)
+    >>> _ = cv2.rectangle(img, (70, 90), (85, 100), (240, 240, 240), -1)   # white paper
+    >>> seg = segment_thesis(img)
+    >>> [(round(b.cx), round(b.cy)) for b in seg.blobs]
+    [(78, 95)]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import cv2
+import numpy as np
+
+from floorsight.errors import InvalidImageError, InvalidParameterError
+from floorsight.geometry.camera import pixel_rays
+from floorsight.geometry.transform import Transform
+from floorsight.types import CameraInfo
+from floorsight.vision.blobs import Blob, find_blobs
+from floorsight.vision.crop import CropBox
+from floorsight.vision.morphology import kernel
+from floorsight.vision.validate import require_bgr
+
+PIPELINES = ("floor", "thesis")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One segmented item, in full-image pixels, with what the pipeline measured of it.
+
+    Attributes:
+        blob: region in full-image pixels.
+        points_base: sample of the item's 3-D points in the base frame (N x 3), or None.
+        length_m, width_m: real size on the floor (from the min-area rectangle), or None.
+        height_m: how far it stands above the floor (95th percentile), or None.
+        mean_bgr: mean colour.
+        cue: what found it: ``bright``, ``dark``, ``colour``, ``height`` (or ``thesis``).
+    """
+
+    blob: Blob
+    mean_bgr: tuple[float, float, float]
+    cue: str
+    points_base: np.ndarray | None = None
+    length_m: float | None = None
+    width_m: float | None = None
+    height_m: float | None = None
+
+
+@dataclass(frozen=True)
+class GarbageSegmentation:
+    """The result of a pipeline: final mask (full size), candidates, and the step images."""
+
+    mask: np.ndarray
+    candidates: list[Candidate]
+    steps: dict[str, np.ndarray] = field(default_factory=dict)
+    rejected: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def blobs(self) -> list[Blob]:
+        """The candidates' blobs."""
+        return [c.blob for c in self.candidates]
+
+
+# --------------------------------------------------------------------------- thesis ----
+
+
+@dataclass(frozen=True)
+class ThesisParams:
+    """The reference method's parameters, with its defaults."""
+
+    tophat_kernel: int = 15
+    rgb_min: int = 153
+    ycrcb_lower: tuple[int, int, int] = (0, 0, 115)
+    ycrcb_upper: tuple[int, int, int] = (215, 255, 255)
+    min_area: float = 0.0
+
+
+def segment_thesis(bgr: np.ndarray, params: ThesisParams = ThesisParams(),
+                   keep_steps: bool = False) -> GarbageSegmentation:
+    """The reference (``thesis``) pipeline on a BGR image."""
+    require_bgr(bgr, "colour image")
+    h, w = bgr.shape[:2]
+    box = CropBox(0, h // 2, w, h - h // 2)
+    lower = box.apply(bgr)
+    grey = cv2.cvtColor(lower, cv2.COLOR_BGR2GRAY)
+    blurred = cv2.blur(grey, (3, 3))
+    tophat = cv2.morphologyEx(blurred, cv2.MORPH_TOPHAT,
+                              kernel("ellipse", params.tophat_kernel))
+    _, otsu = cv2.threshold(tophat, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    k3, k5 = kernel("rect", 3), kernel("rect", 5)
+    m1 = cv2.dilate(cv2.morphologyEx(otsu, cv2.MORPH_OPEN, k3), k5)
+    masked = cv2.bitwise_and(lower, lower, mask=m1)
+    lo = params.rgb_min
+    rgb_mask = cv2.inRange(masked, (lo, lo, lo), (255, 255, 255))
+    ycrcb = cv2.cvtColor(masked, cv2.COLOR_BGR2YCrCb)
+    ycrcb_mask = cv2.bitwise_not(cv2.inRange(ycrcb, params.ycrcb_lower, params.ycrcb_upper))
+    combined = cv2.add(rgb_mask, ycrcb_mask)
+    final = cv2.dilate(cv2.morphologyEx(combined, cv2.MORPH_OPEN, k3), k5)
+    full = np.zeros((h, w), np.uint8)
+    box.apply(full)[:] = final
+    candidates = [
+        Candidate(b.shifted(box), _mean_bgr(lower, b), "thesis")
+        for b in find_blobs(final, params.min_area)
+    ]
+    steps = {}
+    if keep_steps:
+        steps = {
+            "t1_lower_half": lower, "t2_grey": grey, "t3_blur": blurred, "t4_tophat": tophat,
+            "t5_otsu": otsu, "t6_open_dilate": m1, "t7_masked": masked, "t8_rgb": rgb_mask,
+            "t9_ycrcb": ycrcb_mask, "t10_final": full,
+        }
+    return GarbageSegmentation(full, candidates, steps)
+
+
+def _mean_bgr(image: np.ndarray, blob: Blob) -> tuple[float, float, float]:
+    x, y, w, h = blob.bbox
+    m = np.zeros((h, w), np.uint8)
+    cv2.drawContours(m, [blob.contour.reshape(-1, 1, 2) - np.array([x, y])], -1, 255, -1)
+    b, g, r, _ = cv2.mean(image[y : y + h, x : x + w], mask=m)
+    return float(b), float(g), float(r)
+
+
+# ---------------------------------------------------------------------------- floor ----
+
+
+@dataclass(frozen=True)
+class FloorParams:
+    """Parameters of the ``floor`` pipeline (sizes in metres, contrasts in grey levels).
+
+    Attributes:
+        work_width: images are processed at this width (kept if smaller).
+        max_distance: working distance along the floor from the camera.
+        max_height: points higher than this above the floor are not floor (shelves).
+        bright_contrast / dark_contrast: grey difference to the local floor.
+        colour_contrast: Lab chroma distance to the floor colour.
+        colour_min_value: a coloured pixel must be at least this bright (HSV value); dimmer
+            colour on a dark glossy floor is the mirror image of the shelves' goods.
+        min_height: depth height above the floor that marks an object.
+        background_px: median-filter size (at work width) of the local floor estimate.
+        min_size / max_size: allowed longest side of an item.
+        min_area_m2: smallest item footprint.
+        line_aspect / line_length: marks at least this elongated and long are rejected.
+        edge_margin: blobs reaching this close to the working distance are cut off by it
+            and left for a nearer view.
+    """
+
+    work_width: int = 424
+    max_distance: float = 2.8
+    max_height: float = 0.3
+    bright_contrast: int = 40
+    dark_contrast: int = 22
+    colour_contrast: float = 14.0
+    colour_min_value: int = 90
+    min_height: float = 0.02
+    background_px: int = 31
+    min_size: float = 0.03
+    max_size: float = 0.45
+    min_area_m2: float = 0.0006
+    line_aspect: float = 4.0
+    edge_margin: float = 0.15
+    line_length: float = 0.25
+
+
+def segment_floor(
+    bgr: np.ndarray,
+    camera: CameraInfo,
+    T_base_cam: Transform,
+    depth: np.ndarray | None = None,
+    params: FloorParams = FloorParams(),
+    keep_steps: bool = False,
+) -> GarbageSegmentation:
+    """The ``floor`` pipeline.
+
+    Args:
+        bgr: colour image (H x W x 3).
+        camera: the colour camera's model (depth is registered to it).
+        T_base_cam: camera optical frame -> base (the floor is z = 0 in base).
+        depth: z-depth in metres (NaN invalid), same size as ``bgr``; None for RGB only
+            (pixel rays are intersected with the floor plane instead).
+
+    Raises:
+        InvalidImageError: depth of another size than the colour image.
+    """
+    require_bgr(bgr, "colour image")
+    H, W = bgr.shape[:2]
+    if (camera.width, camera.height) != (W, H):
+        raise InvalidImageError(
+            f"camera info is for {camera.width}x{camera.height}, the image is {W}x{H}"
+        )
+    if depth is not None and depth.shape != (H, W):
+        raise InvalidImageError(
+            f"depth image is {depth.shape[1]}x{depth.shape[0]}, the colour image {W}x{H}: "
+            "depth must be registered (aligned) to the colour image"
+        )
+    scale = min(1.0, params.work_width / W)
+    w, h = max(2, round(W * scale)), max(2, round(H * scale))
+    small = cv2.resize(bgr, (w, h), interpolation=cv2.INTER_AREA) if scale < 1 else bgr
+    cam = _scaled_camera(camera, w / W, h / H) if scale < 1 else camera
+    d_small = None
+    if depth is not None:
+        d_small = cv2.resize(depth, (w, h), interpolation=cv2.INTER_NEAREST) if scale < 1 \
+            else depth
+
+    # 3-D point of every pixel in the base frame: from depth, or the floor plane.
+    v, u = np.mgrid[0:h, 0:w]
+    rays = pixel_rays(cam, u.ravel(), v.ravel())
+    if d_small is not None:
+        z = d_small.ravel().astype(np.float64)
+        pts = T_base_cam.apply(rays * z[:, None])
+    else:
+        dirs = rays @ T_base_cam.R.T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = -T_base_cam.t[2] / dirs[:, 2]
+        s[~(s > 0)] = np.nan
+        pts = T_base_cam.t + dirs * s[:, None]
+    pts = pts.reshape(h, w, 3)
+    height = pts[..., 2]
+    dist = np.hypot(pts[..., 0] - T_base_cam.t[0], pts[..., 1] - T_base_cam.t[1])
+    region = np.isfinite(height) & (height < params.max_height) & (height > -0.1)
+    region &= dist < params.max_distance
+    region_u8 = region.astype(np.uint8) * 255
+
+    grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
+    lab = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)
+    # The local floor: a median of the floor region only (outside, the image's own median).
+    bg = cv2.medianBlur(grey, _odd(params.background_px))
+    diff = grey.astype(np.int16) - bg.astype(np.int16)
+    floor_px = region & (np.abs(diff) < params.bright_contrast // 2)
+    if floor_px.sum() > 50:
+        a0, b0 = np.median(lab[..., 1][floor_px]), np.median(lab[..., 2][floor_px])
+    else:
+        a0 = b0 = 128.0
+    chroma = np.hypot(lab[..., 1].astype(np.float32) - a0, lab[..., 2].astype(np.float32) - b0)
+    bright = diff > params.bright_contrast
+    dark = diff < -params.dark_contrast
+    colour = (chroma > params.colour_contrast) & (small.max(axis=2) >= params.colour_min_value)
+    standing = np.zeros_like(bright)
+    if d_small is not None:
+        standing = (height > params.min_height) & region
+    cues = {"bright": bright, "dark": dark, "colour": colour, "height": standing}
+    candidates_mask = (bright | dark | colour | standing) & region
+    m = candidates_mask.astype(np.uint8) * 255
+    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, kernel("ellipse", 3))
+    m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, kernel("ellipse", 5))
+
+    candidates: list[Candidate] = []
+    rejected = {"too_small": 0, "too_large": 0, "line": 0, "off_floor": 0,
+                "cut_by_distance": 0}
+    final = np.zeros((h, w), np.uint8)
+    for blob in find_blobs(m, min_area=4):
+        x, y, bw, bh = blob.bbox
+        sub = np.zeros((bh, bw), np.uint8)
+        cv2.drawContours(sub, [blob.contour.reshape(-1, 1, 2) - np.array([x, y])], -1, 1, -1)
+        inside = sub.astype(bool)
+        p = pts[y : y + bh, x : x + bw][inside]
+        p = p[np.isfinite(p).all(axis=1)]
+        if len(p) < 3:
+            rejected["off_floor"] += 1
+            continue
+        far = np.hypot(p[:, 0] - T_base_cam.t[0], p[:, 1] - T_base_cam.t[1])
+        if float(far.max()) > params.max_distance - params.edge_margin:
+            rejected["cut_by_distance"] += 1    # seen whole once the robot is nearer
+            continue
+        h95 = float(np.percentile(p[:, 2], 95))
+        body = p[p[:, 2] > 0.01] if h95 > 0.02 else p   # not its mirror image on the floor
+        length, width = _footprint(body if len(body) >= 3 else p)
+        if length > params.max_size:
+            rejected["too_large"] += 1
+            continue
+        if length >= params.line_length and length >= params.line_aspect * max(width, 1e-3):
+            rejected["line"] += 1
+            continue
+        if length < params.min_size or length * width < params.min_area_m2:
+            rejected["too_small"] += 1
+            continue
+        cue = max(cues, key=lambda k: int(cues[k][y : y + bh, x : x + bw][inside].sum()))
+        final[y : y + bh, x : x + bw][inside] = 255
+        full_blob = _rescale_blob(blob, W / w, H / h)
+        candidates.append(Candidate(
+            full_blob, _mean_bgr(small, blob), cue, p,
+            length, width, h95 if d_small is not None else None,
+        ))
+    candidates, mirrored = _drop_mirror_images(candidates, T_base_cam.t[:2])
+    rejected["mirror_image"] = mirrored
+    full_mask = cv2.resize(final, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 \
+        else final
+    steps = {}
+    if keep_steps:
+        steps = {
+            "f1_input": small,
+            "f2_floor_region": region_u8,
+            "f3_bright": bright.astype(np.uint8) * 255,
+            "f4_dark": dark.astype(np.uint8) * 255,
+            "f5_colour": colour.astype(np.uint8) * 255,
+            "f6_height": standing.astype(np.uint8) * 255,
+            "f7_candidates": m,
+            "f8_final": final,
+        }
+    return GarbageSegmentation(full_mask, candidates, steps, rejected)
+
+
+def _drop_mirror_images(cands: list[Candidate], camera_xy: np.ndarray
+                        ) -> tuple[list[Candidate], int]:
+    """Drop flat blobs that lie on the floor just in front of a standing item, on the same
+    line of sight: its mirror image on a glossy floor (it lies on the floor plane, so depth
+    alone does not reject it). A point at height z mirrors onto the floor at range
+    r * h / (h + z), so the image reaches up to ~40 cm nearer for a 12 cm can at 1.5 m.
+    """
+    standing = []
+    for c in cands:
+        if (c.height_m or 0.0) > 0.02 and c.points_base is not None:
+            body = c.points_base[c.points_base[:, 2] > 0.01]
+            if len(body):
+                d = body[:, :2] - camera_xy
+                r = np.hypot(d[:, 0], d[:, 1])
+                b = np.arctan2(d[:, 1], d[:, 0])
+                standing.append((float(r.min()), float(b.min()), float(b.max())))
+    keep, dropped = [], 0
+    for c in cands:
+        is_flat = c.height_m is not None and c.height_m <= 0.01 and c.points_base is not None
+        if is_flat and standing:
+            assert c.points_base is not None
+            d = np.median(c.points_base[:, :2], axis=0) - camera_xy
+            r, b = float(np.hypot(*d)), float(np.arctan2(d[1], d[0]))
+            if any(lo - 0.02 <= b <= hi + 0.02 and r_s - 0.45 <= r < r_s + 0.02
+                   for r_s, lo, hi in standing):
+                dropped += 1
+                continue
+        keep.append(c)
+    return keep, dropped
+
+
+def _odd(n: int) -> int:
+    return n if n % 2 else n + 1
+
+
+def _scaled_camera(cam: CameraInfo, sx: float, sy: float) -> CameraInfo:
+    """The camera model of the image resized by (sx, sy) (pixel-centre convention)."""
+    K = cam.K.copy()
+    K[0, 0] *= sx
+    K[1, 1] *= sy
+    K[0, 2] = (K[0, 2] + 0.5) * sx - 0.5
+    K[1, 2] = (K[1, 2] + 0.5) * sy - 0.5
+    return replace(cam, width=round(cam.width * sx), height=round(cam.height * sy), K=K,
+                   P=None)
+
+
+def _rescale_blob(blob: Blob, sx: float, sy: float) -> Blob:
+    x, y, w, h = blob.bbox
+    return Blob(
+        blob.area * sx * sy,
+        (blob.cx + 0.5) * sx - 0.5,
+        (blob.cy + 0.5) * sy - 0.5,
+        (math.floor(x * sx), math.floor(y * sy), math.ceil(w * sx), math.ceil(h * sy)),
+        np.round(blob.contour * np.array([sx, sy])).astype(np.int32),
+    )
+
+
+def _footprint(points: np.ndarray) -> tuple[float, float]:
+    """Length and width (m) of the min-area rectangle around the points' floor footprint."""
+    xy = points[:, :2].astype(np.float32)
+    (_, _), (a, b), _ = cv2.minAreaRect(xy)
+    return float(max(a, b)), float(min(a, b))
+
+
+def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
+            T_base_cam: Transform | None = None, depth: np.ndarray | None = None,
+            keep_steps: bool = False) -> GarbageSegmentation:
+    """Run the pipeline named ``pipeline`` (``floor`` or ``thesis``).
+
+    Raises:
+        InvalidParameterError: an unknown pipeline, or ``floor`` without a camera model.
+    """
+    if pipeline == "thesis":
+        return segment_thesis(bgr, keep_steps=keep_steps)
+    if pipeline == "floor":
+        if camera is None or T_base_cam is None:
+            raise InvalidParameterError(
+                "the floor pipeline needs the camera model and its mount (camera info and "
+                "the camera -> base transform)"
+            )
+        return segment_floor(bgr, camera, T_base_cam, depth, keep_steps=keep_steps)
+    raise InvalidParameterError(f"pipeline {pipeline!r} is not known; allowed: "
+                                f"{', '.join(PIPELINES)}")
