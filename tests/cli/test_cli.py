@@ -150,7 +150,18 @@ def test_console_script_runs_as_a_process(tmp_path, scene):
     assert proc.stderr.strip() == f"floorsight: error: {tmp_path / 'nope.png'}: no such file"
 
 
-def test_demo_writes_step_images(capsys, tmp_path):
-    code, out, _ = run(capsys, "demo", "--out", str(tmp_path / "d"))
-    assert code == 0 and "blue pillar" in out
-    assert (tmp_path / "d" / "step5_centroid.png").exists()
+def test_demo_writes_the_garbage_outputs(capsys, tmp_path):
+    """A short demo run: every promised file, and metrics for both pipelines."""
+    out = tmp_path / "d"
+    code, stdout, err = run(capsys, "demo", "--out", str(out), "--size", "212x120",
+                            "--max-seconds", "6")
+    assert code == 0, err
+    for name in ("garbage_map.png", "garbage.json", "garbage.geojson", "garbage.csv",
+                 "route.json", "metrics.json"):
+        assert (out / name).stat().st_size > 0, name
+    metrics = json.loads((out / "metrics.json").read_text())
+    for pipeline in ("floor", "thesis"):
+        assert {"recall", "precision", "f1", "mean_error_m", "max_error_m", "duplicates",
+                "grid_recall", "grid_precision"} <= set(metrics[pipeline])
+    assert list((out / "frames").glob("*_floor.png"))
+    assert "floor" in stdout and "thesis" in stdout

@@ -1,49 +1,56 @@
-"""``floorsight demo``: the main job, end to end, on data the project makes itself."""
+"""``floorsight demo``: the main job. The robot patrols the supermarket aisle in the
+simulator, finds the litter on the floor and maps it; both pipelines run on the same frames."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
 
-from floorsight.cli.common import console, out_dir, save_steps
-from floorsight.samples import pillars_scene
-from floorsight.vision import edges as ed
-from floorsight.vision import morphology as mo
-from floorsight.vision.color import preset, to_grey
-from floorsight.vision.colour_filter import colour_filter
-from floorsight.vision.tune import suggest_hsv_range
-from floorsight.viz.plots import hs_scatter
+from floorsight.cli.common import console, out_dir
+from floorsight.sim.patrol import run_patrol
+from floorsight.sim.report import write_patrol_outputs
+from floorsight.sim.robot import robot_profile
+from floorsight.vision.crop import parse_size
 
 
 def demo(
     out: Path = typer.Option(Path("out"), help="Folder for everything the demo writes."),
-    seed: int = typer.Option(0, help="Seed of the generated scene."),
+    seed: int = typer.Option(0, help="Seed of the world (litter placement) and the noise."),
+    world: str = typer.Option("supermarket_aisle", help="World to patrol."),
+    size: str = typer.Option("848x480", help="Camera size WxH (D435-like camera)."),
+    max_seconds: float = typer.Option(120.0, help="Simulated time limit."),
 ) -> None:
-    """Run the vision steps on a generated scene and write the step images into OUT."""
+    """Patrol the aisle, detect and map garbage, compare the floor and thesis pipelines."""
     folder = out_dir(out)
-    img = pillars_scene(640, 480, seed)
-    result = colour_filter(img, preset("blue"), (240, 400))
-    save_steps(folder, result.step_images())
-    grey = to_grey(img)
-    save_steps(
-        folder,
-        {
-            "sobel_x": ed.to_u8(ed.sobel(img, "x")),
-            "canny": ed.canny(img, 50, 150, blur=3),
-            "tophat": mo.top_hat(grey, mo.kernel("ellipse", 15)),
-        },
-    )
-    red = colour_filter(img, preset("red"))
-    blob = red.blob_full
-    if blob is not None:
-        x, y, w, h = blob.bbox
-        region = img[y : y + h, x : x + w]
-        hs_scatter(region.copy(), folder / "hs_scatter_red.png",
-                   suggested=suggest_hsv_range(region.copy()))
-    b = result.blob_full
-    if b is None:
-        console.print("blue pillar: not found")
-    else:
-        console.print(f"blue pillar: area {b.area:.0f} px, centroid ({b.cx:.1f}, {b.cy:.1f})")
-    console.print(f"step images written to {folder}/")
+    t0 = time.perf_counter()
+    with Progress(TextColumn("[bold]patrol[/bold]"), BarColumn(),
+                  TextColumn("{task.completed:.0f}/{task.total:.0f} sim s"),
+                  TimeRemainingColumn(), console=console) as progress:
+        task = progress.add_task("patrol", total=1.0)
+
+        def on_step(done: float, total: float) -> None:
+            progress.update(task, completed=done, total=total)
+
+        result = run_patrol(world, seed=seed, robot=robot_profile("d435_floor", parse_size(size)),
+                            max_seconds=max_seconds, on_step=on_step)
+    metrics = write_patrol_outputs(result, folder)
+    table = Table(title=f"{result.world.name}, seed {seed}: {len(result.garbage_truth())} "
+                        f"items on the floor, {len(result.trajectory)} frames")
+    for col in ("pipeline", "recall", "precision", "F1", "mean err cm", "max err cm",
+                "duplicates", "grid R", "grid P"):
+        table.add_column(col, justify="right")
+    for name, m in metrics.items():
+        table.add_row(
+            name, f"{m.recall:.2f}", f"{m.precision:.2f}", f"{m.f1:.2f}",
+            "-" if m.mean_error_m is None else f"{100 * m.mean_error_m:.1f}",
+            "-" if m.max_error_m is None else f"{100 * m.max_error_m:.1f}",
+            str(m.duplicates), f"{m.grid_recall:.2f}", f"{m.grid_precision:.2f}",
+        )
+    console.print(table)
+    console.print(f"wrote {folder}/: garbage_map.png, garbage.json, garbage.geojson, "
+                  f"garbage.csv, route.json, metrics.json, frames/  "
+                  f"({time.perf_counter() - t0:.0f} s)")

@@ -11,7 +11,7 @@ import sys
 
 import typer
 
-from floorsight.cli import demo, edges, filter, info, morph, sim, tune
+from floorsight.cli import demo, detect, edges, filter, info, morph, sim, tune
 from floorsight.errors import FloorsightError
 
 app = typer.Typer(
@@ -26,6 +26,7 @@ app.command("edges")(edges.edges)
 app.command("morph")(morph.morph)
 app.command("tune")(tune.tune)
 app.command("demo")(demo.demo)
+app.command("detect-garbage")(detect.detect_garbage)
 app.add_typer(sim.app, name="sim")
 
 

@@ -257,7 +257,8 @@ class GarbageMap:
                 size = it.get("size_m")
                 t.size_m = None if size is None else (float(size[0]), float(size[1]))
                 t.height_m = it.get("height_m")
-                t.colour_bgr = tuple(it.get("colour_bgr", (0, 0, 0)))  # type: ignore[assignment]
+                b, g, r = (float(v) for v in it.get("colour_bgr", (0, 0, 0)))
+                t.colour_bgr = (b, g, r)
                 gm._tracks.append(t)
                 gm._next_key += 1
                 gm._next_id = max(gm._next_id, t.id + 1)

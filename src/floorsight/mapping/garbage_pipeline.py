@@ -6,7 +6,7 @@ into the map.
 
 Example:
     >>> gp = GarbagePipeline("thesis")
-    >>> gp.skipped
+    >>> dict(gp.skipped)
     {}
 """
 
@@ -75,9 +75,11 @@ class GarbagePipeline:
             seg = segment(self.pipeline, frame.bgr, frame.camera_info, self.T_base_cam,
                           depth, keep_steps=keep_steps)
         except TransformLookupError as err:
-            return self._skip("no_pose", frame, err)
+            self._skip("no_pose", frame, err)
+            return None
         except FloorsightError as err:
-            return self._skip("bad_frame", frame, err)
+            self._skip("bad_frame", frame, err)
+            return None
         T_map_base = Transform.from_matrix(pose.to_matrix())
         dets = localise(seg.candidates, frame.camera_info, self.T_base_cam, T_map_base,
                         frame.stamp_ns, depth)
@@ -89,7 +91,6 @@ class GarbagePipeline:
         if self.skipped[reason] <= 3:
             log.warning("%s pipeline: skipped frame at %d (%s): %s", self.pipeline,
                         frame.stamp_ns, reason, err)
-        return None
 
     def positions(self) -> np.ndarray:
         """Confirmed item positions (N x 2)."""

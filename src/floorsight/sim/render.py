@@ -20,6 +20,7 @@ Example:
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 import numpy as np
@@ -112,7 +113,5 @@ class RgbdRenderer:
         gl.free()
 
     def __del__(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # at interpreter exit GL may be gone already
             self.close()
-        except Exception:  # interpreter shutdown: GL may already be gone
-            pass

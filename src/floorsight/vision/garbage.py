@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import cv2
 import numpy as np
@@ -146,6 +147,7 @@ class FloorParams:
 
     Attributes:
         work_width: images are processed at this width (kept if smaller).
+        min_pixels: smaller connected regions (at work width) are noise.
         max_distance: working distance along the floor from the camera.
         max_height: points higher than this above the floor are not floor (shelves).
         bright_contrast / dark_contrast: grey difference to the local floor.
@@ -153,15 +155,18 @@ class FloorParams:
         colour_min_value: a coloured pixel must be at least this bright (HSV value); dimmer
             colour on a dark glossy floor is the mirror image of the shelves' goods.
         min_height: depth height above the floor that marks an object.
-        background_px: median-filter size (at work width) of the local floor estimate.
+        background_px: window (at work width) of the local floor brightness.
         min_size / max_size: allowed longest side of an item.
         min_area_m2: smallest item footprint.
         line_aspect / line_length: marks at least this elongated and long are rejected.
         edge_margin: blobs reaching this close to the working distance are cut off by it
             and left for a nearer view.
+        max_item_height: the tallest litter expected; flat blobs are only taken as near as
+            an item this tall would mirror from the working distance.
     """
 
     work_width: int = 424
+    min_pixels: int = 4
     max_distance: float = 2.8
     max_height: float = 0.3
     bright_contrast: int = 40
@@ -175,13 +180,14 @@ class FloorParams:
     min_area_m2: float = 0.0006
     line_aspect: float = 4.0
     edge_margin: float = 0.15
+    max_item_height: float = 0.15
     line_length: float = 0.25
 
 
 def segment_floor(
     bgr: np.ndarray,
-    camera: CameraInfo,
-    T_base_cam: Transform,
+    camera: CameraInfo | None,
+    T_base_cam: Transform | None,
     depth: np.ndarray | None = None,
     params: FloorParams = FloorParams(),
     keep_steps: bool = False,
@@ -190,7 +196,8 @@ def segment_floor(
 
     Args:
         bgr: colour image (H x W x 3).
-        camera: the colour camera's model (depth is registered to it).
+        camera: the colour camera's model (depth is registered to it); None for a photo
+            alone: then only the appearance stages run (no floor region, no real sizes).
         T_base_cam: camera optical frame -> base (the floor is z = 0 in base).
         depth: z-depth in metres (NaN invalid), same size as ``bgr``; None for RGB only
             (pixel rays are intersected with the floor plane instead).
@@ -200,6 +207,10 @@ def segment_floor(
     """
     require_bgr(bgr, "colour image")
     H, W = bgr.shape[:2]
+    if camera is None or T_base_cam is None:
+        if depth is not None:
+            raise InvalidParameterError("depth needs the camera model (camera info) too")
+        return _segment_appearance_only(bgr, params, keep_steps)
     if (camera.width, camera.height) != (W, H):
         raise InvalidImageError(
             f"camera info is for {camera.width}x{camera.height}, the image is {W}x{H}"
@@ -219,85 +230,79 @@ def segment_floor(
             else depth
 
     # 3-D point of every pixel in the base frame: from depth, or the floor plane.
-    v, u = np.mgrid[0:h, 0:w]
-    rays = pixel_rays(cam, u.ravel(), v.ravel())
+    dirs = _pixel_dirs(cam, T_base_cam)
+    t = T_base_cam.t.astype(np.float32)
     if d_small is not None:
-        z = d_small.ravel().astype(np.float64)
-        pts = T_base_cam.apply(rays * z[:, None])
+        ray_len = d_small.astype(np.float32, copy=False)
     else:
-        dirs = rays @ T_base_cam.R.T
         with np.errstate(divide="ignore", invalid="ignore"):
-            s = -T_base_cam.t[2] / dirs[:, 2]
-        s[~(s > 0)] = np.nan
-        pts = T_base_cam.t + dirs * s[:, None]
-    pts = pts.reshape(h, w, 3)
+            ray_len = -t[2] / dirs[..., 2]
+        ray_len[~(ray_len > 0)] = np.nan
+    pts = t + dirs * ray_len[..., None]
     height = pts[..., 2]
-    dist = np.hypot(pts[..., 0] - T_base_cam.t[0], pts[..., 1] - T_base_cam.t[1])
-    region = np.isfinite(height) & (height < params.max_height) & (height > -0.1)
-    region &= dist < params.max_distance
-    region_u8 = region.astype(np.uint8) * 255
+    dx, dy = pts[..., 0] - t[0], pts[..., 1] - t[1]
+    region = (height < params.max_height) & (height > -0.1)   # False for NaN
+    region &= dx * dx + dy * dy < params.max_distance ** 2
 
-    grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
-    lab = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)
-    # The local floor: a median of the floor region only (outside, the image's own median).
-    bg = cv2.medianBlur(grey, _odd(params.background_px))
-    diff = grey.astype(np.int16) - bg.astype(np.int16)
-    floor_px = region & (np.abs(diff) < params.bright_contrast // 2)
-    if floor_px.sum() > 50:
-        a0, b0 = np.median(lab[..., 1][floor_px]), np.median(lab[..., 2][floor_px])
-    else:
-        a0 = b0 = 128.0
-    chroma = np.hypot(lab[..., 1].astype(np.float32) - a0, lab[..., 2].astype(np.float32) - b0)
-    bright = diff > params.bright_contrast
-    dark = diff < -params.dark_contrast
-    colour = (chroma > params.colour_contrast) & (small.max(axis=2) >= params.colour_min_value)
-    standing = np.zeros_like(bright)
+    cues = _appearance_cues(small, region, params)
+    bright, dark, colour = cues["bright"], cues["dark"], cues["colour"]
+    raised = np.zeros_like(bright)
     if d_small is not None:
-        standing = (height > params.min_height) & region
-    cues = {"bright": bright, "dark": dark, "colour": colour, "height": standing}
-    candidates_mask = (bright | dark | colour | standing) & region
-    m = candidates_mask.astype(np.uint8) * 255
-    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, kernel("ellipse", 3))
-    m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, kernel("ellipse", 5))
+        raised = (height > params.min_height) & region
+    cues["height"] = raised
+    m = _clean((bright | dark | colour | raised) & region)
 
     candidates: list[Candidate] = []
     rejected = {"too_small": 0, "too_large": 0, "line": 0, "off_floor": 0,
                 "cut_by_distance": 0}
     final = np.zeros((h, w), np.uint8)
-    for blob in find_blobs(m, min_area=4):
-        x, y, bw, bh = blob.bbox
-        sub = np.zeros((bh, bw), np.uint8)
-        cv2.drawContours(sub, [blob.contour.reshape(-1, 1, 2) - np.array([x, y])], -1, 1, -1)
-        inside = sub.astype(bool)
+    standing: list[tuple[float, float, float]] = []
+    cam_h = float(t[2])
+    n, labels, stats, centroids = cv2.connectedComponentsWithStats(m, connectivity=8)
+    on = m > 0
+    votes = {k: np.bincount(labels[v & on], minlength=n) for k, v in cues.items()}
+    for i in range(1, n):
+        if stats[i, cv2.CC_STAT_AREA] < params.min_pixels:
+            continue
+        x, y, bw, bh = (int(v) for v in stats[i, :4])
+        inside = labels[y : y + bh, x : x + bw] == i
         p = pts[y : y + bh, x : x + bw][inside]
         p = p[np.isfinite(p).all(axis=1)]
         if len(p) < 3:
             rejected["off_floor"] += 1
             continue
-        far = np.hypot(p[:, 0] - T_base_cam.t[0], p[:, 1] - T_base_cam.t[1])
-        if float(far.max()) > params.max_distance - params.edge_margin:
-            rejected["cut_by_distance"] += 1    # seen whole once the robot is nearer
-            continue
+        far = np.hypot(p[:, 0] - t[0], p[:, 1] - t[1])
         h95 = float(np.percentile(p[:, 2], 95))
         body = p[p[:, 2] > 0.01] if h95 > 0.02 else p   # not its mirror image on the floor
-        length, width = _footprint(body if len(body) >= 3 else p)
-        if length > params.max_size:
-            rejected["too_large"] += 1
+        if h95 > 0.02 and len(body):
+            standing.append(_sight_line(body, T_base_cam.t[:2]))
+        limit = params.max_distance
+        if d_small is not None and h95 <= 0.01:
+            # A flat blob this far may be the mirror image of an item beyond the working
+            # distance (mirrored at r * h / (h + z)); it is looked at again from nearer.
+            limit *= cam_h / (cam_h + params.max_item_height)
+        if float(far.max()) > limit - params.edge_margin:
+            rejected["cut_by_distance"] += 1    # seen whole once the robot is nearer
             continue
+        length, width = _footprint(body if len(body) >= 3 else p)
         if length >= params.line_length and length >= params.line_aspect * max(width, 1e-3):
             rejected["line"] += 1
+            continue
+        if length > params.max_size:
+            rejected["too_large"] += 1
             continue
         if length < params.min_size or length * width < params.min_area_m2:
             rejected["too_small"] += 1
             continue
-        cue = max(cues, key=lambda k: int(cues[k][y : y + bh, x : x + bw][inside].sum()))
+        cue = max(votes, key=lambda k: int(votes[k][i]))
         final[y : y + bh, x : x + bw][inside] = 255
-        full_blob = _rescale_blob(blob, W / w, H / h)
+        blob = _component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]), centroids[i])
+        b_, g_, r_, _ = cv2.mean(small[y : y + bh, x : x + bw], mask=inside.astype(np.uint8))
         candidates.append(Candidate(
-            full_blob, _mean_bgr(small, blob), cue, p,
+            _rescale_blob(blob, W / w, H / h), (b_, g_, r_), cue, p.astype(np.float64),
             length, width, h95 if d_small is not None else None,
         ))
-    candidates, mirrored = _drop_mirror_images(candidates, T_base_cam.t[:2])
+    candidates, mirrored = _drop_mirror_images(candidates, standing, T_base_cam.t[:2])
     rejected["mirror_image"] = mirrored
     full_mask = cv2.resize(final, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 \
         else final
@@ -305,33 +310,117 @@ def segment_floor(
     if keep_steps:
         steps = {
             "f1_input": small,
-            "f2_floor_region": region_u8,
+            "f2_floor_region": region.astype(np.uint8) * 255,
             "f3_bright": bright.astype(np.uint8) * 255,
             "f4_dark": dark.astype(np.uint8) * 255,
             "f5_colour": colour.astype(np.uint8) * 255,
-            "f6_height": standing.astype(np.uint8) * 255,
+            "f6_height": raised.astype(np.uint8) * 255,
             "f7_candidates": m,
             "f8_final": final,
         }
     return GarbageSegmentation(full_mask, candidates, steps, rejected)
 
 
-def _drop_mirror_images(cands: list[Candidate], camera_xy: np.ndarray
-                        ) -> tuple[list[Candidate], int]:
-    """Drop flat blobs that lie on the floor just in front of a standing item, on the same
-    line of sight: its mirror image on a glossy floor (it lies on the floor plane, so depth
-    alone does not reject it). A point at height z mirrors onto the floor at range
-    r * h / (h + z), so the image reaches up to ~40 cm nearer for a 12 cm can at 1.5 m.
+def _appearance_cues(small: np.ndarray, region: np.ndarray, params: FloorParams
+                     ) -> dict[str, np.ndarray]:
+    """Bright, dark and coloured pixels against the local floor, inside ``region``.
+
+    Brightness is grey level against the local floor (a median filter);
+    colour is the Lab (a, b) distance to the floor's median colour.
     """
-    standing = []
-    for c in cands:
-        if (c.height_m or 0.0) > 0.02 and c.points_base is not None:
-            body = c.points_base[c.points_base[:, 2] > 0.01]
-            if len(body):
-                d = body[:, :2] - camera_xy
-                r = np.hypot(d[:, 0], d[:, 1])
-                b = np.arctan2(d[:, 1], d[:, 0])
-                standing.append((float(r.min()), float(b.min()), float(b.max())))
+    ycc = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)
+    grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
+    bg = cv2.medianBlur(grey, _odd(params.background_px))
+    diff = grey.astype(np.int16) - bg.astype(np.int16)
+    floor_px = region & (np.abs(diff) < params.bright_contrast // 2)
+    sample = ycc[::3, ::3][floor_px[::3, ::3]]
+    cr0, cb0 = (np.median(sample[:, 1]), np.median(sample[:, 2])) if len(sample) > 20 \
+        else (128.0, 128.0)
+    dcr = ycc[..., 1].astype(np.float32) - np.float32(cr0)
+    dcb = ycc[..., 2].astype(np.float32) - np.float32(cb0)
+    return {
+        "bright": diff > params.bright_contrast,
+        "dark": diff < -params.dark_contrast,
+        "colour": (dcr * dcr + dcb * dcb > params.colour_contrast ** 2)
+        & (small.max(axis=2) >= params.colour_min_value),
+    }
+
+
+def _clean(mask: np.ndarray) -> np.ndarray:
+    m: np.ndarray = mask.astype(np.uint8) * 255
+    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, kernel("ellipse", 3))
+    return cv2.morphologyEx(m, cv2.MORPH_CLOSE, kernel("ellipse", 5))
+
+
+def _segment_appearance_only(bgr: np.ndarray, params: FloorParams, keep_steps: bool
+                             ) -> GarbageSegmentation:
+    """The floor pipeline's stages that need no camera model: for a photo alone."""
+    H, W = bgr.shape[:2]
+    scale = min(1.0, params.work_width / W)
+    w, h = max(2, round(W * scale)), max(2, round(H * scale))
+    small = cv2.resize(bgr, (w, h), interpolation=cv2.INTER_AREA) if scale < 1 else bgr
+    cues = _appearance_cues(small, np.ones((h, w), bool), params)
+    m = _clean(cues["bright"] | cues["dark"] | cues["colour"])
+    min_px = max(4.0, 2e-4 * w * h)
+    cands = []
+    for blob in find_blobs(m, min_area=min_px):
+        x, y, bw, bh = blob.bbox
+        sub = m[y : y + bh, x : x + bw] > 0
+        cue = max(cues, key=lambda k: int(cues[k][y : y + bh, x : x + bw][sub].sum()))
+        cands.append(Candidate(_rescale_blob(blob, W / w, H / h), _mean_bgr(small, blob), cue))
+    full = cv2.resize(m, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 else m
+    steps = {}
+    if keep_steps:
+        steps = {"f1_input": small, **{f"f{i}_{k}": v.astype(np.uint8) * 255
+                                       for i, (k, v) in enumerate(cues.items(), start=3)},
+                 "f7_candidates": m}
+    return GarbageSegmentation(full, cands, steps, {})
+
+
+@lru_cache(maxsize=8)
+def _pixel_dirs_cached(key: tuple) -> np.ndarray:
+    K, w, h, R = np.array(key[0]).reshape(3, 3), key[1], key[2], np.array(key[3]).reshape(3, 3)
+    cam = CameraInfo(w, h, K)
+    v, u = np.mgrid[0:h, 0:w]
+    rays = pixel_rays(cam, u.ravel(), v.ravel()) @ R.T
+    out = rays.reshape(h, w, 3).astype(np.float32)
+    out.setflags(write=False)
+    return out
+
+
+def _pixel_dirs(cam: CameraInfo, T_base_cam: Transform) -> np.ndarray:
+    """Each pixel's ray direction in the base frame, scaled so that the optical z is 1
+    (so ``origin + dir * depth`` is the pixel's 3-D point); cached per camera and mount."""
+    key = (tuple(cam.K.ravel().tolist()), cam.width, cam.height,
+           tuple(T_base_cam.R.ravel().tolist()))
+    return _pixel_dirs_cached(key)
+
+
+def _component_blob(inside: np.ndarray, x: int, y: int, area: float,
+                    centroid: np.ndarray) -> Blob:
+    """A :class:`Blob` of one connected component given by its mask inside its box."""
+    contours, _ = cv2.findContours(inside.astype(np.uint8), cv2.RETR_EXTERNAL,
+                                   cv2.CHAIN_APPROX_SIMPLE)
+    outline = max(contours, key=len).reshape(-1, 2) + np.array([x, y], np.int32)
+    h, w = inside.shape
+    return Blob(area, float(centroid[0]), float(centroid[1]), (x, y, w, h),
+                outline.astype(np.int32))
+
+
+def _sight_line(body: np.ndarray, camera_xy: np.ndarray) -> tuple[float, float, float]:
+    """(nearest range, min bearing, max bearing) of a standing item's points."""
+    d = body[:, :2] - camera_xy
+    b = np.arctan2(d[:, 1], d[:, 0])
+    return float(np.hypot(d[:, 0], d[:, 1]).min()), float(b.min()), float(b.max())
+
+
+def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, float, float]],
+                        camera_xy: np.ndarray) -> tuple[list[Candidate], int]:
+    """Drop flat blobs that lie on the floor just in front of a standing item (kept or
+    rejected), on the same line of sight: its mirror image on a glossy floor, which lies on
+    the floor plane so that depth alone does not reject it. A point at height z mirrors onto
+    the floor at range r * h / (h + z): up to ~40 cm nearer for a 12 cm can at 1.5 m.
+    """
     keep, dropped = [], 0
     for c in cands:
         is_flat = c.height_m is not None and c.height_m <= 0.01 and c.points_base is not None
@@ -391,11 +480,6 @@ def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
     if pipeline == "thesis":
         return segment_thesis(bgr, keep_steps=keep_steps)
     if pipeline == "floor":
-        if camera is None or T_base_cam is None:
-            raise InvalidParameterError(
-                "the floor pipeline needs the camera model and its mount (camera info and "
-                "the camera -> base transform)"
-            )
         return segment_floor(bgr, camera, T_base_cam, depth, keep_steps=keep_steps)
     raise InvalidParameterError(f"pipeline {pipeline!r} is not known; allowed: "
                                 f"{', '.join(PIPELINES)}")

@@ -86,3 +86,15 @@ def ids_colormap(ids: np.ndarray) -> np.ndarray:
     palette = rng.integers(60, 256, (int(ids.max()) + 1, 3), dtype=np.uint8)
     palette[0] = 0
     return palette[ids]
+
+
+def draw_detections(image: np.ndarray, boxes: list[tuple[int, int, int, int]],
+                    labels: list[str], colour: tuple = GREEN) -> np.ndarray:
+    """A copy of ``image`` with labelled boxes (x, y, w, h)."""
+    out = as_colour(image)
+    s = _scale(out)
+    for (x, y, w, h), text in zip(boxes, labels, strict=True):
+        cv2.rectangle(out, (x, y), (x + w - 1, y + h - 1), colour, s)
+        cv2.putText(out, text, (x, max(10, y - 3)), cv2.FONT_HERSHEY_SIMPLEX, 0.35 * s,
+                    colour, s)
+    return out

@@ -1,0 +1,89 @@
+"""Garbage pipeline speed, single thread: ms per frame for segmentation (thesis vs floor)
+and for the whole floor step (segmentation + localisation + fusion into the map), at four
+camera sizes, each as a ratio to the thesis segmentation in the same run.
+
+Target: the whole floor step costs no more than the thesis segmentation alone (ratio <= 1)
+at 848x480 and 1920x1080.
+
+Run: .venv/bin/python benchmarks/garbage.py [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import cv2
+
+from floorsight.geometry.transform import Transform
+from floorsight.mapping.garbage_map import GarbageMap
+from floorsight.mapping.localise import localise
+from floorsight.sim.robot import robot_profile
+from floorsight.sim.simulator import Simulator
+from floorsight.types import Frame, Pose2D
+from floorsight.vision.garbage import segment_floor, segment_thesis
+
+SIZES = ((424, 240), (848, 480), (1280, 720), (1920, 1080))
+
+
+def frames_at(size: tuple[int, int], n: int) -> tuple[list[Frame], list[Pose2D], Transform]:
+    """``n`` aisle frames along the patrol line at this camera size."""
+    with Simulator("supermarket_aisle", robot_profile("d435_floor", size), seed=0) as sim:
+        frames, poses = [], []
+        for i in range(n):
+            sim.set_pose(Pose2D(-4.6 + 0.9 * i, 0.0, 0.0))
+            step = sim.sense(scan=False)
+            assert step.frame is not None
+            frames.append(step.frame)
+            poses.append(sim.pose)
+        return frames, poses, sim.T_base_camera
+
+
+def per_frame_ms(fn: Callable[[int], object], frames: list, repeat: int) -> float:
+    """Mean ms per call of ``fn(i)`` over all frames, ``repeat`` times, after a warm-up."""
+    fn(0)
+    t0 = time.perf_counter()
+    for _ in range(repeat):
+        for i in range(len(frames)):
+            fn(i)
+    return (time.perf_counter() - t0) / (repeat * len(frames)) * 1e3
+
+
+def measure(size: tuple[int, int], n: int, repeat: int) -> tuple[float, float, float]:
+    """(thesis segmentation, floor segmentation, whole floor step) ms per frame."""
+    frames, poses, T_bc = frames_at(size, n)
+    thesis = per_frame_ms(lambda i: segment_thesis(frames[i].bgr), frames, repeat)
+    floor_seg = per_frame_ms(
+        lambda i: segment_floor(frames[i].bgr, frames[i].camera_info, T_bc, frames[i].depth),
+        frames, repeat)
+    gm = GarbageMap()
+
+    def whole(i: int) -> None:
+        f = frames[i]
+        seg = segment_floor(f.bgr, f.camera_info, T_bc, f.depth)
+        T_mb = Transform.from_matrix(poses[i].to_matrix())
+        gm.update(localise(seg.candidates, f.camera_info, T_bc, T_mb, f.stamp_ns, f.depth),
+                  f.stamp_ns)
+
+    return thesis, floor_seg, per_frame_ms(whole, frames, repeat)
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--frames", type=int, default=8)
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    print(f"single thread (cv2.setNumThreads(1)), {args.frames} aisle frames x {args.repeat}")
+    print(f"{'size':>10} {'thesis ms':>10} {'floor seg ms':>13} {'floor step ms':>14} "
+          f"{'seg ratio':>10} {'step ratio':>11}")
+    for size in SIZES:
+        thesis, floor_seg, step = measure(size, args.frames, args.repeat)
+        print(f"{size[0]:>5}x{size[1]:<4} {thesis:10.2f} {floor_seg:13.2f} {step:14.2f} "
+              f"{floor_seg / thesis:10.2f} {step / thesis:11.2f}")
+
+
+if __name__ == "__main__":
+    main()

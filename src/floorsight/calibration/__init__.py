@@ -1,0 +1,1 @@
+"""Camera calibration: intrinsics, the camera's mount, camera_info YAML files."""

@@ -1,0 +1,106 @@
+"""The garbage map: fusion, confirmation, reflections, stale tracks, merging, files."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from floorsight.errors import ConfigError
+from floorsight.mapping.garbage_map import GarbageMap, MapParams
+from floorsight.mapping.localise import Detection
+from floorsight.mapping.occupancy import OccupancyGrid
+
+
+def det(x: float, y: float, stamp: int, view: tuple[float, float], kind: str = "paper"
+        ) -> Detection:
+    return Detection(stamp, x, y, np.eye(2) * 0.02**2, (0, 0, 5, 5), (2.0, 2.0), 25.0,
+                     (200.0, 200.0, 200.0), kind, 0.9, view)
+
+
+def drive_past(gm: GarbageMap, items: list[tuple[float, float]], steps: int = 40,
+               noise: float = 0.01, reflection_at: float | None = None, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    for k in range(steps):
+        robot_x = -2.0 + 0.02 * k
+        dets = [det(x + rng.normal(0, noise), y + rng.normal(0, noise), k * 66_000_000,
+                    (robot_x, 0.0)) for x, y in items]
+        if reflection_at is not None:   # a lamp's mirror image: 0.87 m per metre driven
+            dets.append(det(reflection_at + 0.87 * (robot_x + 2.0), 0.0, k * 66_000_000,
+                            (robot_x, 0.0)))
+        gm.update(dets, k * 66_000_000)
+
+
+def test_repeated_noisy_sightings_become_one_item_with_a_stable_id():
+    gm = GarbageMap()
+    drive_past(gm, [(0.5, 0.3), (1.0, -0.4)])
+    items = gm.items()
+    assert [t.id for t in items] == [1, 2]
+    assert [round(t.x, 1) for t in items] == [0.5, 1.0]
+    for t, (x, y) in zip(items, [(0.5, 0.3), (1.0, -0.4)], strict=True):
+        assert np.hypot(t.x - x, t.y - y) < 0.01
+        assert t.sightings == 40
+    ids_before = [t.id for t in items]
+    drive_past(gm, [(0.5, 0.3), (1.0, -0.4)], seed=1)
+    assert [t.id for t in gm.items()] == ids_before
+
+
+def test_a_reflection_moving_with_the_robot_is_never_confirmed():
+    gm = GarbageMap()
+    drive_past(gm, [(0.5, 0.3)], reflection_at=-1.0)
+    items = gm.items()
+    assert len(items) == 1 and abs(items[0].x - 0.5) < 0.02
+
+
+def test_an_item_seen_from_one_place_only_is_not_confirmed():
+    gm = GarbageMap()
+    for k in range(20):
+        gm.update([det(1.0, 0.0, k * 10**8, (0.0, 0.0))], k * 10**8)
+    assert gm.items() == []
+    assert len(gm.items(confirmed_only=False)) == 1
+
+
+def test_stale_unconfirmed_tracks_are_dropped():
+    gm = GarbageMap(MapParams(stale_s=1.0))
+    gm.update([det(1.0, 0.0, 0, (0.0, 0.0))], 0)
+    gm.update([], 2_000_000_000)
+    assert gm.items(confirmed_only=False) == []
+
+
+def test_near_duplicates_are_merged_and_keep_the_older_id():
+    gm = GarbageMap(MapParams(gate_m=0.03, merge_m=0.08))
+    drive_past(gm, [(0.5, 0.3)], noise=0.001)
+    drive_past(gm, [(0.56, 0.3)], noise=0.001)
+    items = gm.items()
+    assert len(items) == 1 and items[0].id == 1
+
+
+def test_detections_in_occupied_cells_are_rejected():
+    data = np.zeros((40, 40), np.int8)
+    data[20:, :] = 100
+    grid = OccupancyGrid(data, 0.05, (-1.0, -1.0))
+    gm = GarbageMap(grid=grid)
+    drive_past(gm, [(0.5, 0.5), (0.5, -0.5)])
+    assert [round(t.y, 1) for t in gm.items()] == [-0.5]
+    assert gm.rejected_occupied == 40
+
+
+def test_save_load_and_exports(tmp_path):
+    gm = GarbageMap()
+    drive_past(gm, [(0.5, 0.3), (1.0, -0.4)])
+    gm.save(tmp_path / "garbage.json")
+    assert not list(tmp_path.glob("*.tmp"))
+    back = GarbageMap.load(tmp_path / "garbage.json")
+    assert [(t.id, round(t.x, 4)) for t in back.items()] == \
+        [(t.id, round(t.x, 4)) for t in gm.items()]
+    drive_past(back, [(2.0, 0.5)])
+    assert [t.id for t in back.items()] == [1, 2, 3]
+    geo = gm.to_geojson()
+    assert geo["type"] == "FeatureCollection" and len(geo["features"]) == 2
+    assert geo["features"][0]["geometry"]["coordinates"] == pytest.approx([0.5, 0.3], abs=0.01)
+    lines = gm.to_csv().strip().splitlines()
+    assert lines[0].startswith("id,x,y,kind") and len(lines) == 3
+    (tmp_path / "bad.json").write_text(json.dumps({"items": [{"id": 1}]}))
+    with pytest.raises(ConfigError, match=r"bad\.json: not a floorsight garbage map"):
+        GarbageMap.load(tmp_path / "bad.json")

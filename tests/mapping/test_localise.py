@@ -1,0 +1,50 @@
+"""Localisation: robust depth, the transform chain, and what is never guessed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from floorsight.geometry.transform import R_LINK_OPTICAL, Transform
+from floorsight.mapping.localise import localise
+from floorsight.types import CameraInfo, Pose2D
+from floorsight.vision.blobs import find_blobs
+from floorsight.vision.garbage import Candidate
+
+CAM = CameraInfo.from_fov(64, 48, np.deg2rad(90))
+T_LEVEL = Transform(R_LINK_OPTICAL, np.array([0.1, 0.0, 0.0]))   # level camera, 10 cm ahead
+
+
+def blob_candidate(x0: int, y0: int, size: int = 6) -> Candidate:
+    m = np.zeros((48, 64), np.uint8)
+    m[y0:y0 + size, x0:x0 + size] = 255
+    return Candidate(find_blobs(m)[0], (200.0, 200.0, 200.0), "thesis")
+
+
+def test_median_depth_ignores_nan_zero_and_one_wild_pixel():
+    depth = np.full((48, 64), 2.0, np.float32)
+    depth[20:23, 29:35] = np.nan
+    depth[23, 29:32] = 0.0
+    depth[24, 30] = 9.0
+    c = blob_candidate(29, 20)   # centred on the optical axis
+    T_map_base = Transform.from_matrix(Pose2D(1.0, 2.0, np.pi / 2).to_matrix())
+    d = localise([c], CAM, T_LEVEL, T_map_base, 5, depth)[0]
+    # 2 m ahead of a camera 10 cm in front of a base at (1, 2) facing +y.
+    assert (d.x, d.y) == pytest.approx((1.0, 2.0 + 0.1 + 2.0), abs=0.02)
+    assert d.stamp_ns == 5 and d.frame_id == "map"
+    assert d.cov.shape == (2, 2) and np.all(np.linalg.eigvalsh(d.cov) > 0)
+
+
+def test_no_valid_depth_means_no_detection():
+    depth = np.full((48, 64), np.nan, np.float32)
+    assert localise([blob_candidate(29, 20)], CAM, T_LEVEL, Transform.identity(), 0,
+                    depth) == []
+
+
+def test_rgb_only_uses_the_floor_ray_with_lower_confidence():
+    T_down = Transform(
+        Transform.from_xyz_rpy((0, 0, 0), (0, np.deg2rad(45), 0)).R @ R_LINK_OPTICAL,
+        np.array([0.0, 0.0, 0.5]))
+    c = blob_candidate(29, 21)   # the image centre: the ray at 45 degrees down
+    d = localise([c], CAM, T_down, Transform.identity(), 0, None)[0]
+    assert d.x == pytest.approx(0.5, abs=0.03) and d.confidence < 0.8
