@@ -44,7 +44,41 @@ def main() -> None:
     hs_scatter(region, DOCS / "hs_scatter_red.png", suggested=suggest_hsv_range(region))
     hs_scatter(img, DOCS / "hs_scatter_scene.png", max_points=8000)
     simulator_pictures()
+    garbage_pictures()
     print(f"wrote pictures into {DOCS}")
+
+
+def garbage_pictures() -> None:
+    """The garbage map of a patrol, and the floor pipeline's steps on one aisle frame."""
+    import shutil
+    import tempfile
+
+    from floorsight.sim.patrol import run_patrol
+    from floorsight.sim.report import write_patrol_outputs
+    from floorsight.sim.robot import robot_profile
+    from floorsight.sim.simulator import Simulator
+    from floorsight.types import Pose2D
+    from floorsight.vision.garbage import segment_floor, segment_thesis
+
+    with tempfile.TemporaryDirectory() as tmp:
+        result = run_patrol(robot=robot_profile("d435_floor", (424, 240)), sample_every=200)
+        write_patrol_outputs(result, Path(tmp))
+        shutil.copy(Path(tmp) / "garbage_map.png", DOCS / "garbage_map.png")
+    with Simulator("supermarket_aisle", robot_profile("d435_floor", (424, 240)), seed=0) as sim:
+        sim.set_pose(Pose2D(-1.0, 0.0, 0.0))
+        f = sim.sense(scan=False).frame
+        assert f is not None and f.depth is not None
+        seg = segment_floor(f.bgr, f.camera_info, sim.T_base_camera, f.depth, keep_steps=True)
+        for name in ("f2_floor_region", "f3_bright", "f5_colour", "f6_height", "f8_final"):
+            write_image(DOCS / f"garbage_{name}.png", seg.steps[name])
+        from floorsight.viz.draw import draw_detections
+
+        write_image(DOCS / "garbage_floor.png", draw_detections(
+            f.bgr, [c.blob.bbox for c in seg.candidates], [c.cue for c in seg.candidates]))
+        th = segment_thesis(f.bgr)
+        write_image(DOCS / "garbage_thesis.png", draw_detections(
+            f.bgr, [c.blob.bbox for c in th.candidates], ["thesis"] * len(th.candidates),
+            (0, 0, 255)))
 
 
 def simulator_pictures() -> None:
