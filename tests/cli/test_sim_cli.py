@@ -42,3 +42,20 @@ def test_bad_sim_arguments(capsys, tmp_path):
     code, _, err = run(capsys, "sim", "snapshot", "coloured_pillars", "--profile", "roomba",
                        "--out", str(tmp_path / "x.png"))
     assert code == 2 and "allowed: waffle, d435_floor" in err
+
+
+def test_run_commands_write_their_outputs(capsys, tmp_path):
+    code, _, err = run(capsys, "run", "colour-search", "--size", "160x90", "--max-seconds",
+                         "8", "--colours", "blue", "--out", str(tmp_path / "cs"))
+    assert code == 0, err
+    m = json.loads((tmp_path / "cs" / "metrics.json").read_text())
+    assert m["faced"] == ["blue"] and (tmp_path / "cs" / "trajectory.png").exists()
+    code, _, err = run(capsys, "run", "line-follow", "--world", "line_following_setup",
+                         "--size", "160x90", "--sweep-kp", "1,8", "--max-seconds", "5",
+                         "--out", str(tmp_path / "sw"))
+    assert code == 0, err
+    rows = json.loads((tmp_path / "sw" / "sweep.json").read_text())
+    assert [r["kp"] for r in rows] == [1.0, 8.0]
+    assert (tmp_path / "sw" / "sweep.png").stat().st_size > 1000
+    code, _, err = run(capsys, "run", "line-follow", "--linear", "0.5", "--out", str(tmp_path))
+    assert code == 2 and "allowed (0, 0.26]" in err

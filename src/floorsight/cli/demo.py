@@ -40,8 +40,8 @@ def demo(
     metrics = write_patrol_outputs(result, folder)
     table = Table(title=f"{result.world.name}, seed {seed}: {len(result.garbage_truth())} "
                         f"items on the floor, {len(result.trajectory)} frames")
-    for col in ("pipeline", "recall", "precision", "F1", "mean err cm", "max err cm",
-                "duplicates", "grid R", "grid P"):
+    for col in ("pipeline", "recall", "prec.", "F1", "err cm", "max cm", "dup.", "grid R",
+                "grid P"):
         table.add_column(col, justify="right")
     for name, m in metrics.items():
         table.add_row(

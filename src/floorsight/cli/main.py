@@ -11,7 +11,7 @@ import sys
 
 import typer
 
-from floorsight.cli import demo, detect, edges, filter, info, morph, sim, tune
+from floorsight.cli import demo, detect, edges, filter, info, morph, run, sim, tune
 from floorsight.errors import FloorsightError
 
 app = typer.Typer(
@@ -28,6 +28,7 @@ app.command("tune")(tune.tune)
 app.command("demo")(demo.demo)
 app.command("detect-garbage")(detect.detect_garbage)
 app.add_typer(sim.app, name="sim")
+app.add_typer(run.app, name="run")
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -269,7 +269,12 @@ def _line_geoms(oid: int, pts: np.ndarray, width: float,
             f'<geom name="obj{oid}_seg{i}" type="box" size="{_f(length / 2, width / 2, z)}" '
             f'pos="{_f((x0 + x1) / 2, (y0 + y1) / 2, z)}" euler="0 0 {yaw:.6g}" {common}/>'
         )
+        # A disc at a joint only where the direction turns enough to leave a visible gap.
+        turn = 0.0
         if i > 0:
+            (xp, yp) = pts[i - 1]
+            turn = abs((yaw - math.atan2(y0 - yp, x0 - xp) + math.pi) % (2 * math.pi) - math.pi)
+        if turn > math.radians(8):
             out.append(
                 f'<geom name="obj{oid}_joint{i}" type="cylinder" size="{_f(width / 2, z)}" '
                 f'pos="{_f(x0, y0, z)}" {common}/>'

@@ -131,13 +131,15 @@ class Box(_Spec):
 
 
 class Line(_Spec):
-    """A painted line: a polyline of ``points`` with ``width`` metres, optionally smoothed
-    into a Catmull-Rom curve through the points."""
+    """A painted line: a polyline of ``points`` with ``width`` metres; its corners rounded
+    into arcs of radius ``fillet`` metres, or the whole line smoothed into a Catmull-Rom
+    curve through the points (``smooth``)."""
 
     points: list[tuple[float, float]] = Field(min_length=2)
     width: float = Field(0.05, gt=0)
     colour: Colour = (1.0, 0.0, 1.0)
     smooth: bool = False
+    fillet: float = Field(0.0, ge=0.0)
     closed: bool = False
     kind: Literal["track", "marking"] = "track"
 
@@ -148,6 +150,8 @@ class Line(_Spec):
         pts = np.asarray(self.points, np.float64)
         if self.closed:
             pts = np.vstack([pts, pts[:1]])
+        if self.fillet > 0 and len(pts) >= 3:
+            return fillet_polyline(pts, self.fillet, spacing)
         if not self.smooth or len(pts) < 3:
             return pts
         return catmull_rom(pts, spacing)
@@ -288,6 +292,42 @@ def catmull_rom(points: np.ndarray, spacing: float) -> np.ndarray:
             + (-p0 + 3 * p1 - 3 * p2 + p3) * t**3
         )
         out.append(seg)
+    return np.vstack(out)
+
+
+def fillet_polyline(points: np.ndarray, radius: float, spacing: float) -> np.ndarray:
+    """The polyline with each interior corner replaced by a tangent arc of ``radius`` (less
+    where the segments are too short), sampled about every ``spacing`` metres.
+
+    Example:
+        >>> p = fillet_polyline(np.array([[0, 0], [2, 0], [2, 2]], float), 1.0, 0.1)
+        >>> bool(np.allclose(p[0], [0, 0]) and np.allclose(p[-1], [2, 2]))
+        True
+        >>> round(float(np.min(np.linalg.norm(p - [1, 1], axis=1))), 3)   # arc around (1, 1)
+        1.0
+    """
+    out = [points[0]]
+    for i in range(1, len(points) - 1):
+        a, b, c = points[i - 1], points[i], points[i + 1]
+        u1, u2 = a - b, c - b
+        l1, l2 = float(np.linalg.norm(u1)), float(np.linalg.norm(u2))
+        u1, u2 = u1 / l1, u2 / l2
+        theta = math.acos(float(np.clip(np.dot(u1, u2), -1.0, 1.0)))
+        if theta > math.pi - 1e-6:          # straight on: no corner
+            out.append(b)
+            continue
+        t = min(radius / math.tan(theta / 2), l1 / 2, l2 / 2)
+        r = t * math.tan(theta / 2)
+        t1, t2 = b + u1 * t, b + u2 * t
+        bis = (u1 + u2) / np.linalg.norm(u1 + u2)
+        centre = b + bis * (r / math.sin(theta / 2))
+        a0 = math.atan2(t1[1] - centre[1], t1[0] - centre[0])
+        a1 = math.atan2(t2[1] - centre[1], t2[0] - centre[0])
+        sweep = (a1 - a0 + math.pi) % (2 * math.pi) - math.pi
+        n = max(2, math.ceil(abs(sweep) * r / spacing))
+        angles = a0 + sweep * np.linspace(0, 1, n + 1)
+        out.extend(centre + r * np.stack([np.cos(angles), np.sin(angles)], axis=1))
+    out.append(points[-1])
     return np.vstack(out)
 
 

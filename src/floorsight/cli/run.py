@@ -1,0 +1,153 @@
+"""``floorsight run colour-search | line-follow``: the behaviours closed-loop in the simulator."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn
+
+from floorsight.cli.common import console, out_dir
+from floorsight.control.behaviours import ColourSearchConfig, LineFollowConfig
+from floorsight.errors import InvalidParameterError
+from floorsight.io.results import write_json
+from floorsight.io.video import FrameWriter
+from floorsight.sim.robot import robot_profile
+from floorsight.sim.runs import RunResult, run_colour_search, run_line_follow
+from floorsight.sim.world import load_world
+from floorsight.sim.world_map import occupancy_from_world
+from floorsight.vision.crop import parse_size
+from floorsight.viz.runs_plot import plot_sweep, plot_trajectory
+
+app = typer.Typer(help="Run a behaviour closed-loop in the simulator.", no_args_is_help=True)
+
+PILLAR_MPL = {"blue": "tab:blue", "red": "tab:red", "green": "tab:green",
+              "turquoise": "turquoise"}
+
+
+def _progress() -> Progress:
+    return Progress(TextColumn("[bold]{task.description}[/bold]"), BarColumn(),
+                    TextColumn("{task.completed:.0f} sim s"), console=console)
+
+
+def _write(result: RunResult, folder: Path, marks: list, title: str, rate: float) -> None:
+    grid = occupancy_from_world(result.world)
+    plot_trajectory(folder / "trajectory.png", grid,
+                    [(x, y, yaw) for _, x, y, yaw in result.trajectory],
+                    result.world.track(), marks, title)
+    write_json(folder / "metrics.json", result.metrics)
+    write_json(folder / "trajectory.json",
+               [{"stamp_ns": s, "x": x, "y": y, "yaw": yaw}
+                for s, x, y, yaw in result.trajectory])
+    if result.frames:
+        with FrameWriter(folder, fps=rate / 5, png_every=10) as w:
+            for f in result.frames:
+                w.add(f)
+
+
+@app.command("colour-search")
+def colour_search(
+    world: str = typer.Option("coloured_pillars", help="World with coloured pillars."),
+    colours: str = typer.Option("blue,turquoise,green,red", help="Colours to face."),
+    size: str = typer.Option("424x240", help="Camera size WxH (waffle camera)."),
+    max_seconds: float = typer.Option(120.0, help="Simulated time limit."),
+    wait: float = typer.Option(2.0, help="Seconds to wait in front of each pillar."),
+    out: Path = typer.Option(Path("out/colour_search"), help="Output folder."),
+) -> None:
+    """Turn, face each coloured pillar in turn, stop, wait, go on until all were faced."""
+    folder = out_dir(out)
+    cfg = replace(ColourSearchConfig(), wait_s=wait)
+    names = tuple(c.strip() for c in colours.split(",") if c.strip())
+    with _progress() as progress:
+        task = progress.add_task("colour search", total=max_seconds)
+        result = run_colour_search(world, names, robot_profile("waffle", parse_size(size)),
+                                   cfg, max_seconds=max_seconds, keep_every=5,
+                                   on_step=lambda t, _: progress.update(task, completed=t))
+    w = load_world(world)
+    marks = [(c.position[0], c.position[1], c.name, PILLAR_MPL.get(c.name, "grey"))
+             for c in w.cylinders]
+    _write(result, folder, marks, f"colour search: faced {result.metrics['faced']}", 15.0)
+    m = result.metrics
+    for s in m["stops"]:  # type: ignore[attr-defined]
+        console.print(f"  {s['colour']:10s} at {s['time_s']:6.1f} s, centred within "
+                      f"{s['centring_error_px']:.1f} px ({100 * s['centring_error_frac']:.1f} %)")
+    console.print(f"faced {len(m['faced'])} of {len(names)} in {m['time_s']:.1f} s; "  # type: ignore[arg-type]
+                  f"wrote {folder}/ (trajectory.png, metrics.json, frames/, video.mp4)")
+
+
+def _tracker(progress: Progress, name: str, total: float) -> Callable[[float, float], None]:
+    """A progress callback for one task of ``progress``."""
+    task = progress.add_task(name, total=total)
+
+    def update(done: float, _: float) -> None:
+        progress.update(task, completed=done)
+
+    return update
+
+
+def _parse_floats(text: str, what: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidParameterError(f"{what} {text!r}: expected numbers A,B,C") from None
+
+
+@app.command("line-follow")
+def line_follow(
+    world: str = typer.Option("line_following", help="World with a track line."),
+    x: float | None = typer.Option(None, help="Start x (m); default: the world's spawn."),
+    y: float | None = typer.Option(None, help="Start y (m)."),
+    yaw: float | None = typer.Option(None, help="Start heading (rad)."),
+    kp: float = typer.Option(LineFollowConfig.kp, help="Proportional gain (per image width)."),
+    ki: float = typer.Option(LineFollowConfig.ki, help="Integral gain."),
+    kd: float = typer.Option(LineFollowConfig.kd, help="Derivative gain."),
+    linear: float = typer.Option(LineFollowConfig.linear, help="Forward speed (m/s)."),
+    size: str = typer.Option("424x240", help="Camera size WxH (waffle camera)."),
+    max_seconds: float = typer.Option(300.0, help="Simulated time limit."),
+    sweep_kp: str | None = typer.Option(None, help="Run once per kp, e.g. 0.5,1,2,4,8,16."),
+    out: Path = typer.Option(Path("out/line_follow"), help="Output folder."),
+) -> None:
+    """Follow the line with PID control to the finish; or sweep kp and plot the error."""
+    folder = out_dir(out)
+    prof = robot_profile("waffle", parse_size(size))
+    base = replace(LineFollowConfig(), kp=kp, ki=ki, kd=kd, linear=linear)
+    if linear <= 0 or linear > prof.max_linear:
+        raise InvalidParameterError(f"--linear {linear}: allowed (0, {prof.max_linear}] m/s")
+    if sweep_kp is not None:
+        kps = _parse_floats(sweep_kp, "--sweep-kp")
+        rows = []
+        for k in kps:
+            with _progress() as progress:
+                r = run_line_follow(world, (x, y, yaw), prof, replace(base, kp=k),
+                                    max_seconds=max_seconds,
+                                    on_step=_tracker(progress, f"kp={k:g}", max_seconds))
+            rows.append(r.metrics)
+            console.print(f"  kp={k:<6g} finished={r.metrics['finished']!s:5} mean "
+                          f"{100 * float(r.metrics['cross_track_mean_m']):.1f} cm, max "  # type: ignore[arg-type]
+                          f"{100 * float(r.metrics['cross_track_max_m']):.1f} cm")  # type: ignore[arg-type]
+        plot_sweep(folder / "sweep.png", kps, [float(m["cross_track_mean_m"]) for m in rows],  # type: ignore[arg-type]
+                   [float(m["cross_track_max_m"]) for m in rows],  # type: ignore[arg-type]
+                   [bool(m["finished"]) for m in rows])
+        write_json(folder / "sweep.json", rows)
+        console.print(f"wrote {folder}/sweep.png and sweep.json")
+        return
+    with _progress() as progress:
+        task = progress.add_task("line follow", total=max_seconds)
+        result = run_line_follow(world, (x, y, yaw), prof, base, max_seconds=max_seconds,
+                                 keep_every=5,
+                                 on_step=lambda t, _: progress.update(task, completed=t))
+    w = load_world(world)
+    fin = w.finish()
+    marks = [] if fin is None else [(fin.position[0], fin.position[1], "finish", "red")]
+    m = result.metrics
+    _write(result, folder, marks, f"line following: finished={m['finished']}", 15.0)
+    mean, mx = float(m["cross_track_mean_m"]), float(m["cross_track_max_m"])  # type: ignore[arg-type]
+    past = m["stopped_past_finish_m"]
+    console.print(f"finished={m['finished']} in {m['time_s']:.1f} s; cross-track mean "
+                  f"{100 * mean:.1f} cm, max {100 * mx:.1f} cm"
+                  + ("" if past is None or (isinstance(past, float) and math.isnan(past))
+                     else f"; stopped {past:+.2f} m past the finish"))
+    console.print(f"wrote {folder}/ (trajectory.png, metrics.json, trajectory.json, frames/)")

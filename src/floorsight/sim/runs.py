@@ -1,0 +1,158 @@
+"""Closed-loop runs of the behaviours in the simulator, with their metrics.
+
+Example:
+    >>> r = run_colour_search(robot=robot_profile("waffle", (160, 90)), max_seconds=1.0)
+    >>> r.metrics["time_s"] <= 1.0
+    True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from floorsight.control.behaviours import (
+    ColourSearch,
+    ColourSearchConfig,
+    CrossTrack,
+    LineFollowConfig,
+    LineFollower,
+    line_setpoint,
+)
+from floorsight.sim.robot import RobotProfile, robot_profile
+from floorsight.sim.simulator import Simulator
+from floorsight.sim.world import World, load_world
+from floorsight.types import Pose2D
+
+
+@dataclass
+class RunResult:
+    """A run: the world, the true trajectory (stamp, x, y, yaw), metrics and some frames."""
+
+    world: World
+    trajectory: list[tuple[int, float, float, float]]
+    metrics: dict[str, object]
+    frames: list[np.ndarray] = field(default_factory=list)
+    states: list[str] = field(default_factory=list)
+
+
+def _odom_in_world(sim: Simulator, odom: Pose2D) -> Pose2D:
+    s = sim.world.spawn
+    c, si = math.cos(s.yaw), math.sin(s.yaw)
+    return Pose2D(s.x + c * odom.x - si * odom.y, s.y + si * odom.x + c * odom.y,
+                  s.yaw + odom.yaw)
+
+
+def run_colour_search(
+    world: World | str = "coloured_pillars",
+    colours: tuple[str, ...] = ("blue", "turquoise", "green", "red"),
+    robot: RobotProfile | None = None,
+    config: ColourSearchConfig = ColourSearchConfig(),
+    rate: float = 15.0,
+    max_seconds: float = 120.0,
+    seed: int = 0,
+    keep_every: int = 0,
+    on_step: Callable[[float, float], None] | None = None,
+) -> RunResult:
+    """Colour search until every colour was faced (or the time limit)."""
+    w = world if isinstance(world, World) else load_world(world)
+    prof = robot if robot is not None else robot_profile("waffle", (424, 240))
+    behaviour = ColourSearch(list(colours), config)
+    traj, frames, states = [], [], []
+    with Simulator(w, prof, seed=seed) as sim:
+        step = sim.sense(scan=False)
+        n = 0
+        while not behaviour.done and sim.time_s < max_seconds:
+            assert step.frame is not None
+            cmd = behaviour.step(step.frame, step.truth.pose)
+            states.append(cmd.state)
+            if keep_every and n % keep_every == 0:
+                frames.append(step.frame.bgr)
+            step = sim.step((cmd.linear, cmd.angular), 1.0 / rate, scan=False)
+            p = step.truth.pose
+            traj.append((step.stamp_ns, p.x, p.y, p.yaw))
+            n += 1
+            if on_step is not None:
+                on_step(sim.time_s, max_seconds)
+        t = sim.time_s
+    stops = [s.to_dict() for s in behaviour.faced]
+    for s in stops:
+        s["time_s"] = (int(s["stamp_ns"]) - sim.start_ns) / 1e9  # type: ignore[call-overload]
+    return RunResult(w, traj, {
+        "faced": [s.colour for s in behaviour.faced],
+        "finished": behaviour.done,
+        "time_s": t,
+        "stops": stops,
+        "image_width": prof.camera.width,
+    }, frames, states)
+
+
+def run_line_follow(
+    world: World | str = "line_following",
+    spawn: tuple[float | None, float | None, float | None] = (None, None, None),
+    robot: RobotProfile | None = None,
+    config: LineFollowConfig = LineFollowConfig(),
+    rate: float = 15.0,
+    max_seconds: float = 300.0,
+    seed: int = 0,
+    keep_every: int = 0,
+    on_step: Callable[[float, float], None] | None = None,
+) -> RunResult:
+    """Line following until the finish (or the time limit); cross-track error against the
+    world's track, measured at the robot's true position."""
+    w = world if isinstance(world, World) else load_world(world)
+    w = w.with_spawn(*spawn)
+    prof = robot if robot is not None else robot_profile("waffle", (424, 240))
+    track = w.track()
+    if track is None:
+        raise ValueError(f"world {w.name!r} has no track line")
+    ct = CrossTrack(track)
+    if config.setpoint == 0.0:
+        config = replace(config, setpoint=line_setpoint(prof.camera.info(),
+                                                        prof.camera.T_base_optical(),
+                                                        config.band))
+    behaviour = LineFollower(config)
+    traj, frames, states = [], [], []
+    on_line_since: float | None = None
+    with Simulator(w, prof, seed=seed) as sim:
+        step = sim.sense(scan=False)
+        n = 0
+        while not behaviour.done and sim.time_s < max_seconds:
+            assert step.frame is not None
+            cmd = behaviour.step(step.frame, _odom_in_world(sim, step.odom.pose))
+            states.append(cmd.state)
+            if keep_every and n % keep_every == 0:
+                frames.append(step.frame.bgr)
+            step = sim.step((cmd.linear, cmd.angular), 1.0 / rate, scan=False)
+            p = step.truth.pose
+            traj.append((step.stamp_ns, p.x, p.y, p.yaw))
+            e = ct.distance(p.x, p.y)
+            if on_line_since is None and e < 0.05 and cmd.state == "follow":
+                on_line_since = sim.time_s
+            if on_line_since is not None:
+                ct.add(p.x, p.y)
+            n += 1
+            if on_step is not None:
+                on_step(sim.time_s, max_seconds)
+        t = sim.time_s
+        end = sim.pose
+    finish = w.finish()
+    past = None
+    if finish is not None:
+        tangent = track[-1] - track[-2]
+        tangent /= np.linalg.norm(tangent)
+        past = float(np.dot(np.array([end.x, end.y]) - np.array(finish.position), tangent))
+    errors = np.array(ct.errors) if ct.errors else np.array([np.nan])
+    return RunResult(w, traj, {
+        "finished": behaviour.done,
+        "time_s": t,
+        "cross_track_mean_m": float(np.mean(errors)),
+        "cross_track_max_m": float(np.max(errors)),
+        "stopped_past_finish_m": past,
+        "acquired_line_at_s": on_line_since,
+        "kp": config.kp, "ki": config.ki, "kd": config.kd,
+        "image_width": prof.camera.width,
+    }, frames, states)

@@ -1,0 +1,49 @@
+"""The behaviours closed-loop in the simulator, measured against what they must achieve."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from floorsight.control.behaviours import CrossTrack
+from floorsight.sim.runs import run_colour_search, run_line_follow
+from floorsight.sim.world import load_world
+
+pytestmark = pytest.mark.integration
+
+
+def test_colour_search_faces_all_four_pillars_centred():
+    r = run_colour_search(max_seconds=120.0)
+    m = r.metrics
+    assert sorted(m["faced"]) == ["blue", "green", "red", "turquoise"]
+    assert m["finished"] and m["time_s"] <= 120.0
+    assert all(s["centring_error_frac"] <= 0.05 for s in m["stops"])
+    # Each stop really faces its pillar: the robot's heading points at it.
+    pillars = {c.name: c.position for c in load_world("coloured_pillars").cylinders}
+    for s in m["stops"]:
+        x, y = pillars[s["colour"]]
+        bearing = np.arctan2(y, x)
+        assert abs((s["pose"][2] - bearing + np.pi) % (2 * np.pi) - np.pi) < 0.15
+
+
+def test_line_following_from_the_default_spawn_reaches_the_finish():
+    m = run_line_follow("line_following").metrics
+    assert m["finished"]
+    assert m["stopped_past_finish_m"] <= 0.3
+    assert m["cross_track_mean_m"] < 0.03
+    assert m["cross_track_max_m"] < 0.10
+
+
+def test_line_following_finds_the_line_when_it_is_not_in_view():
+    r = run_line_follow("line_following", (3.0, -3.0, 0.0))
+    assert r.states[0] == "explore"
+    assert r.metrics["acquired_line_at_s"] is not None and r.metrics["finished"]
+
+
+def test_line_following_setup_converges_from_the_side():
+    r = run_line_follow("line_following_setup", max_seconds=25.0)
+    track = load_world("line_following_setup").track()
+    ct = CrossTrack(track)
+    start = ct.distance(*r.trajectory[0][1:3])
+    last = [ct.distance(x, y) for _, x, y, _ in r.trajectory[-75:]]    # the last 5 s
+    assert start > 0.2 and max(last) < 0.02
