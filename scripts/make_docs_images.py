@@ -45,7 +45,30 @@ def main() -> None:
     hs_scatter(img, DOCS / "hs_scatter_scene.png", max_points=8000)
     simulator_pictures()
     garbage_pictures()
+    behaviour_pictures()
     print(f"wrote pictures into {DOCS}")
+
+
+def behaviour_pictures() -> None:
+    """Trajectories of the two behaviours and a kp sweep, through the CLI a user runs."""
+    import shutil
+    import tempfile
+
+    from floorsight.cli.main import main as cli
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for argv, src, dst in (
+            (["run", "colour-search"], "trajectory.png", "run_colour_search.png"),
+            (["run", "line-follow"], "trajectory.png", "run_line_follow.png"),
+            (["run", "line-follow", "--world", "line_following_setup", "--sweep-kp",
+              "0.25,1,4,16,64", "--max-seconds", "45"], "sweep.png", "run_sweep.png"),
+        ):
+            try:
+                cli([*argv, "--out", tmp])
+            except SystemExit as exc:
+                if exc.code:
+                    raise
+            shutil.copy(Path(tmp) / src, DOCS / dst)
 
 
 def garbage_pictures() -> None:
