@@ -38,3 +38,7 @@ class TransformLookupError(FloorsightError, LookupError):
 
 class BagError(FloorsightError, ValueError):
     """A recording is missing, unreadable, or lacks the topics a command needs."""
+
+
+class CalibrationError(FloorsightError, ValueError):
+    """Calibration data do not allow a calibration (too few views, board not found …)."""

@@ -11,7 +11,7 @@ import sys
 
 import typer
 
-from floorsight.cli import demo, detect, edges, filter, info, morph, run, sim, tune
+from floorsight.cli import calibrate, demo, detect, edges, filter, info, morph, run, sim, tune
 from floorsight.errors import FloorsightError
 
 app = typer.Typer(
@@ -29,6 +29,7 @@ app.command("demo")(demo.demo)
 app.command("detect-garbage")(detect.detect_garbage)
 app.add_typer(sim.app, name="sim")
 app.add_typer(run.app, name="run")
+app.add_typer(calibrate.app, name="calibrate")
 
 
 def main(argv: list[str] | None = None) -> None:

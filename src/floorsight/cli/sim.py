@@ -117,6 +117,33 @@ def drive(
     console.print(f"end pose x={end['x']:.2f} y={end['y']:.2f} yaw={end['yaw']:.2f}")
 
 
+@app.command("board-images")
+def board_images(
+    count: int = typer.Option(15, help="How many views."),
+    profile: str = typer.Option("waffle", help="Robot profile whose camera takes them."),
+    size: str = typer.Option("848x480", help="Camera size WxH."),
+    board: str = typer.Option("9x6", help="Inner corners COLSxROWS."),
+    square: float = typer.Option(0.025, help="Square size (m)."),
+    seed: int = typer.Option(0, help="Seed of the board poses."),
+    out: Path = typer.Option(Path("out/board_images"), help="Folder for the images."),
+) -> None:
+    """Render checkerboard views through a known camera, to try `calibrate intrinsics`."""
+    from floorsight.calibration.camera_info_yaml import save_camera_info
+    from floorsight.calibration.intrinsics import parse_board
+    from floorsight.sim.calibration_views import board_views
+
+    if count < 1:
+        raise InvalidParameterError("--count must be at least 1")
+    cols, rows = parse_board(board)
+    views = board_views(count, robot_profile(profile, parse_size(size)), seed, cols, rows,
+                        square)
+    for v in views:
+        write_image(out / f"{v.name}.png", v.image)
+    save_camera_info(out / "true_camera.yaml", views[0].camera, profile)
+    console.print(f"wrote {count} images and the true camera model (true_camera.yaml) "
+                  f"into {out}/")
+
+
 @app.command("map")
 def export_map(
     world: str = typer.Argument(..., help="Shipped world name or world YAML file."),

@@ -21,9 +21,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from floorsight.geometry.transform import R_LINK_OPTICAL, rpy_to_matrix
+from floorsight.geometry.transform import R_LINK_OPTICAL, matrix_to_quaternion, rpy_to_matrix
 from floorsight.sim.robot import RobotProfile
-from floorsight.sim.world import Garbage, World
+from floorsight.sim.world import Board, Garbage, World
 
 # MuJoCo renders groups 0-2 only by default: the robot (group 3) stays out of its own camera.
 GROUP_OBSTACLE, GROUP_FLOOR, GROUP_GARBAGE, GROUP_ROBOT = 0, 1, 2, 3
@@ -185,6 +185,17 @@ def build_scene(world: World, robot: RobotProfile, garbage_seed: int | None = No
             f'pos="{_f(*g.position, z)}" {orient} rgba="{_rgba(rgb)}" material="{material}" '
             f'group="{GROUP_GARBAGE}" contype="0" conaffinity="0"/>'
         )
+    for i, board in enumerate(world.boards):
+        oid = add(f"board{i}", "board", "board", board.position, board.rpy[2],
+                  ((board.cols + 1) * board.square, (board.rows + 1) * board.square, 0.004),
+                  (1.0, 1.0, 1.0))
+        assets.append(
+            f'<texture name="board{i}" type="2d" builtin="checker" rgb1="0.02 0.02 0.02" '
+            f'rgb2="0.97 0.97 0.97" width="512" height="512"/>')
+        assets.append(
+            f'<material name="board{i}" texture="board{i}" specular="0" shininess="0" '
+            f'texrepeat="{_f((board.cols + 1) / 2, (board.rows + 1) / 2)}"/>')
+        body.append(_board_body(oid, i, board))
     lights = []
     for i, lamp in enumerate(world.lamps):
         oid = add(f"lamp{i}", "lamp", "lamp", lamp.position, 0.0, (*lamp.size, 0.02),
@@ -227,6 +238,32 @@ def build_scene(world: World, robot: RobotProfile, garbage_seed: int | None = No
 </mujoco>
 """
     return Scene(xml, objects)
+
+
+def _board_body(oid: int, i: int, board: Board) -> str:
+    """A board: a textured plane (facing -x of the board link) on a white backing box that
+    the laser sees (its front face 0.5 mm behind the print)."""
+    R = rpy_to_matrix(*board.rpy)
+    quat = _quat_wxyz(R)
+    w = (board.cols + 1) * board.square
+    h = (board.rows + 1) * board.square
+    m = board.margin
+    # Plane axes in the link frame: x = -y_link (board columns), y = +z_link, z = -x_link.
+    return (
+        f'<body name="board{i}" pos="{_f(*board.position)}" quat="{_f(*quat)}">\n'
+        f'      <geom name="obj{oid}_print" type="plane" size="{_f(w / 2, h / 2, 0.01)}" '
+        f'xyaxes="0 -1 0 0 0 1" material="board{i}" group="{GROUP_FLOOR}" '
+        f'contype="0" conaffinity="0"/>\n'
+        f'      <geom name="obj{oid}_backing" type="box" '
+        f'size="{_f(0.002, w / 2 + m, h / 2 + m)}" pos="0.0025 0 0" rgba="1 1 1 1" '
+        f'material="matte" group="{GROUP_OBSTACLE}" contype="0" conaffinity="0"/>\n'
+        f'    </body>'
+    )
+
+
+def _quat_wxyz(R: np.ndarray) -> tuple[float, float, float, float]:
+    x, y, z, w = matrix_to_quaternion(R)
+    return w, x, y, z
 
 
 def _floor_texture(world: World) -> str:

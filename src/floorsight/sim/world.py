@@ -201,6 +201,19 @@ class GarbageScatter(_Spec):
         return v
 
 
+class Board(_Spec):
+    """A checkerboard for calibration: ``cols`` x ``rows`` inner corners of ``square`` m,
+    with a white ``margin``. ``rpy`` orients the board's link frame, whose x axis points
+    into the board: rpy (0, 0, 0) faces a camera that looks along +x."""
+
+    position: tuple[float, float, float]
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    cols: int = Field(9, ge=2, le=30)
+    rows: int = Field(6, ge=2, le=30)
+    square: float = Field(0.025, gt=0.0)
+    margin: float = Field(0.03, ge=0.0)
+
+
 class Spawn(_Spec):
     """The robot's start pose."""
 
@@ -221,6 +234,7 @@ class World(_Spec):
     lines: list[Line] = []
     lamps: list[Lamp] = []
     garbage: list[Garbage] = []
+    boards: list[Board] = []
     scatter_garbage: GarbageScatter | None = None
     spawn: Spawn = Field(default_factory=lambda: Spawn())
     sky: Colour = (0.6, 0.65, 0.7)
