@@ -173,5 +173,7 @@ def test_line_following_world_as_specified():
     track = w.track()
     assert track is not None and len(track) > 50
     # The spawn lies on the line.
-    assert np.min(np.linalg.norm(track - [2.4, -2.5], axis=1)) < 0.05
+    from floorsight.control.behaviours import CrossTrack
+
+    assert CrossTrack(track).distance(2.4, -2.5) < 0.01
     assert w.finish() is not None

@@ -2,8 +2,8 @@
 pinhole + plumb-bob calibration, per-image reprojection errors, coverage and undistortion.
 
 Example:
-    >>> board_points(3, 2, 0.1).tolist()
-    [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.2, 0.0, 0.0], [0.0, 0.1, 0.0], [0.1, 0.1, 0.0], [0.2, 0.1, 0.0]]
+    >>> board_points(3, 2, 0.1)[:, :2].tolist()
+    [[0.0, 0.0], [0.1, 0.0], [0.2, 0.0], [0.0, 0.1], [0.1, 0.1], [0.2, 0.1]]
 """
 
 from __future__ import annotations

@@ -56,3 +56,65 @@ def intrinsics(
     console.print(f"fx {cam.fx:.2f}  fy {cam.fy:.2f}  cx {cam.cx:.2f}  cy {cam.cy:.2f}  "
                   f"D {[round(float(d), 5) for d in cam.D]}")
     console.print(f"wrote {out}, {coverage}, {preview}")
+
+
+@app.command("camera-laser")
+def camera_laser(
+    pairs: list[str] = typer.Argument(..., help="IMAGE:SCAN.json pairs of the same board."),
+    camera_info: Path = typer.Option(..., help="camera_info YAML of the camera."),
+    method: str = typer.Option("planes", help="planes (several views) or third-point (one)."),
+    board: str = typer.Option("9x6", help="Inner corners COLSxROWS."),
+    square: float = typer.Option(0.025, help="Square size (m)."),
+    margin: float = typer.Option(0.03, help="White margin beyond the outer squares (m)."),
+    parent: str = typer.Option("base_scan", help="The laser's frame name."),
+    child: str = typer.Option("camera_rgb_optical_frame", help="The camera's frame name."),
+) -> None:
+    """The camera's pose relative to the laser: as x y z roll pitch yaw, as
+    static_transform_publisher arguments and as a URDF joint."""
+    import json
+
+    from floorsight.calibration.camera_info_yaml import load_camera_info
+    from floorsight.calibration.extrinsics import (
+        BoardSpec,
+        point_to_plane,
+        scan_from_dict,
+        static_transform_args,
+        third_point,
+        urdf_joint,
+    )
+    from floorsight.errors import ConfigError, InvalidParameterError
+
+    if method not in ("planes", "third-point"):
+        raise InvalidParameterError(f"--method {method!r}: allowed planes, third-point")
+    cam = load_camera_info(camera_info)
+    cols, rows = parse_board(board)
+    spec = BoardSpec(cols, rows, square, margin)
+    views = []
+    for pair in pairs:
+        img_path, sep, scan_path = pair.rpartition(":")
+        if not sep:
+            raise InvalidParameterError(f"{pair!r}: expected IMAGE:SCAN.json")
+        try:
+            scan = scan_from_dict(json.loads(Path(scan_path).read_text()), scan_path)
+        except OSError as err:
+            raise ConfigError(f"{scan_path}: cannot read ({err.strerror})") from None
+        except json.JSONDecodeError as err:
+            raise ConfigError(f"{scan_path}: not JSON ({err})") from None
+        views.append((read_image(img_path), scan))
+    if method == "third-point":
+        T = third_point(views[0][0], views[0][1], cam, spec)
+        sigma = None
+    else:
+        fit = point_to_plane(views, cam, spec)
+        T, sigma = fit.T_laser_cam, fit
+    (x, y, z), (r, p, yw) = T.xyz_rpy()
+    console.print(f"{parent} -> {child}: xyz {x:.4f} {y:.4f} {z:.4f} m, "
+                  f"rpy {r:.4f} {p:.4f} {yw:.4f} rad")
+    if sigma is not None:
+        sx, sy, sz = sigma.sigma_xyz_m
+        sr, sp, syw = sigma.sigma_rpy_rad
+        console.print(f"  1-sigma: xyz {sx:.4f} {sy:.4f} {sz:.4f} m, rpy {sr:.4f} {sp:.4f} "
+                      f"{syw:.4f} rad; residual RMS {1000 * sigma.rms_m:.1f} mm over "
+                      f"{sigma.points} laser points")
+    console.print("static_transform_publisher " + static_transform_args(T, parent, child))
+    console.print(urdf_joint(T, parent, child), markup=False)

@@ -144,6 +144,42 @@ def board_images(
                   f"into {out}/")
 
 
+@app.command("laser-board-views")
+def laser_board_views_cmd(
+    count: int = typer.Option(12, help="How many board poses (the first is upright)."),
+    size: str = typer.Option("848x480", help="Camera size WxH."),
+    noise: bool = typer.Option(True, help="Laser range noise."),
+    seed: int = typer.Option(0, help="Seed of the poses."),
+    out: Path = typer.Option(Path("out/laser_board"), help="Output folder."),
+) -> None:
+    """Render board views with laser scans (IMAGE + SCAN.json pairs) and the true
+    camera -> laser transform, to try `calibrate camera-laser`."""
+    import numpy as np
+
+    from floorsight.calibration.camera_info_yaml import save_camera_info
+    from floorsight.calibration.extrinsics import scan_to_dict, static_transform_args
+    from floorsight.sim.calibration_views import laser_board_views, true_laser_camera
+
+    if count < 1:
+        raise InvalidParameterError("--count must be at least 1")
+    prof = robot_profile("waffle", parse_size(size))
+    rng = np.random.default_rng(seed)
+    poses = [(0.5, -0.03, 0.0, 0.0, 0.0)] + [
+        (rng.uniform(0.4, 0.75), rng.uniform(-0.15, 0.1), rng.uniform(-0.5, 0.5),
+         rng.uniform(-0.45, 0.45), rng.uniform(-0.09, -0.01)) for _ in range(count - 1)]
+    views = laser_board_views(poses, prof, seed=seed, noise=noise)
+    for i, v in enumerate(views):
+        write_image(out / f"view_{i:02d}.png", v.image)
+        write_json(out / f"view_{i:02d}.json", scan_to_dict(v.scan))
+    save_camera_info(out / "camera.yaml", prof.camera.info(), "waffle")
+    truth = static_transform_args(true_laser_camera(prof), "base_scan",
+                                  "camera_rgb_optical_frame")
+    (out / "true_transform.txt").write_text(truth + "\n")
+    console.print(f"wrote {count} views (view_NN.png + view_NN.json) and camera.yaml into "
+                  f"{out}/; view_00 is upright with its first corner on the laser plane")
+    console.print(f"true: {truth}")
+
+
 @app.command("map")
 def export_map(
     world: str = typer.Argument(..., help="Shipped world name or world YAML file."),

@@ -2,7 +2,7 @@
 
 Example:
     >>> views = board_views(2, robot_profile("waffle", (424, 240)), seed=0)
-    >>> views[0].image.shape, views[0].T_cam_board.t[2] > 0.3
+    >>> views[0].image.shape, bool(views[0].T_cam_board.t[2] > 0.3)
     ((240, 424, 3), True)
 """
 
@@ -21,7 +21,7 @@ from floorsight.geometry.transform import (
 from floorsight.sim.robot import RobotProfile, robot_profile
 from floorsight.sim.simulator import Simulator
 from floorsight.sim.world import Board, Floor, World
-from floorsight.types import CameraInfo
+from floorsight.types import CameraInfo, LaserScan
 
 
 @dataclass(frozen=True)
@@ -76,3 +76,47 @@ def board_views(count: int = 15, robot: RobotProfile | None = None, seed: int = 
             assert step.frame is not None
             views.append(BoardView(f"board_{i:02d}", step.frame.bgr, T_cb, cam))
     return views
+
+
+@dataclass(frozen=True)
+class LaserBoardView:
+    """A camera image and a laser scan of the same board."""
+
+    image: np.ndarray
+    scan: LaserScan
+
+
+def true_laser_camera(robot: RobotProfile) -> Transform:
+    """The true T_laser_cam (camera optical -> laser frame) of a profile."""
+    T_base_laser = Transform(np.eye(3), np.array(robot.laser_xyz))
+    return T_base_laser.inverse() @ robot.camera.T_base_optical()
+
+
+def laser_board_views(poses: list[tuple[float, float, float, float, float]],
+                      robot: RobotProfile, cols: int = 9, rows: int = 6,
+                      square: float = 0.025, margin: float = 0.03, seed: int = 0,
+                      noise: bool = False) -> list[LaserBoardView]:
+    """Views of a board placed in front of the robot (at the origin, facing +x).
+
+    Each pose is (distance ahead of the laser, left offset, yaw, pitch, height of the first
+    inner corner above the laser plane), metres and radians; the third-point method wants
+    pitch 0 and height 0.
+    """
+    lx, ly, lz = robot.laser_xyz
+    out = []
+    for i, (dist, left, yaw, pitch, dz) in enumerate(poses):
+        R_link = rpy_to_matrix(0.0, pitch, yaw)
+        R_board = R_link @ R_LINK_OPTICAL            # board axes: x right, y down, z in
+        corner0 = np.array([lx + dist, ly + left, lz + dz])
+        centre = corner0 + R_board @ np.array([(cols - 1) / 2 * square,
+                                               (rows - 1) / 2 * square, 0.0])
+        roll_, pitch_, yaw_ = matrix_to_rpy(R_link)
+        board = Board(position=(float(centre[0]), float(centre[1]), float(centre[2])),
+                      rpy=(roll_, pitch_, yaw_), cols=cols, rows=rows, square=square,
+                      margin=margin)
+        with Simulator(world_with_board(board), robot, seed=seed + i, depth_noise=False,
+                       laser_noise=noise) as sim:
+            step = sim.sense(scan=True)
+            assert step.frame is not None and step.scan is not None
+            out.append(LaserBoardView(step.frame.bgr, step.scan))
+    return out

@@ -71,6 +71,7 @@ class RobotProfile:
     laser_xyz: tuple[float, float, float] = (-0.064, 0.0, 0.122)
     laser_range: tuple[float, float] = (0.12, 3.5)
     laser_beams: int = 360
+    laser_noise: float = 0.005
     odom_noise: tuple[float, float] = (0.01, 0.02)
     colour: tuple[float, float, float] = field(default=(0.2, 0.2, 0.22))
 

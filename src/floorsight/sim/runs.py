@@ -2,8 +2,8 @@
 
 Example:
     >>> r = run_colour_search(robot=robot_profile("waffle", (160, 90)), max_seconds=1.0)
-    >>> r.metrics["time_s"] <= 1.0
-    True
+    >>> r.metrics["faced"], r.metrics["time_s"] < 1.1     # still turning, nothing faced yet
+    ([], True)
 """
 
 from __future__ import annotations

@@ -77,6 +77,7 @@ class Simulator:
         robot: a :class:`RobotProfile` or a profile name (``waffle``, ``d435_floor``).
         seed: seeds depth/RGB/odometry noise and (when given) the garbage scatter.
         depth_noise: False for exact depth (tests of geometry).
+        laser_noise: False for exact laser ranges (the profile's ``laser_noise`` σ in m).
         start_ns: the time stamp of simulated time 0.
     """
 
@@ -88,6 +89,7 @@ class Simulator:
         *,
         depth_noise: bool = True,
         odom_noise: bool = True,
+        laser_noise: bool = True,
         garbage_seed: int | None = None,
         start_ns: int = 1_000_000_000,
     ) -> None:
@@ -95,6 +97,7 @@ class Simulator:
         self.robot = robot if isinstance(robot, RobotProfile) else robot_profile(robot)
         self.seed = seed
         self.depth_noise = depth_noise
+        self.laser_noise = laser_noise
         self.scene = build_scene(self.world, self.robot, garbage_seed)
         self.model = mujoco.MjModel.from_xml_string(self.scene.xml)
         self.data = mujoco.MjData(self.model)
@@ -237,6 +240,8 @@ class Simulator:
         mujoco.mj_multiRay(self.model, self.data, origin, dirs.ravel(), group, 1,
                            self._robot_body, geomid, dist, None, n, p.laser_range[1] * 2)
         lo, hi = p.laser_range
+        if self.laser_noise and p.laser_noise > 0:
+            dist = dist + self._rng.normal(0.0, p.laser_noise, n) * (dist > 0)
         ranges = np.where((dist >= lo) & (dist <= hi), dist, np.inf).astype(np.float32)
         return LaserScan(self.stamp_ns, LASER_FRAME, 0.0, 2 * math.pi / n, lo, hi, ranges)
 

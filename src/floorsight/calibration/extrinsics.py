@@ -1,0 +1,251 @@
+"""The camera's pose relative to the laser (and so to the base), from a checkerboard.
+
+Two methods:
+
+- **third point** (the thesis's): one upright board in front of the robot with its first
+  inner corner on the laser plane. camera -> board from the board's pose (PnP); board ->
+  laser from the laser's line on the board (its direction, and its centre from the two
+  ends); chained into camera -> laser.
+- **point-to-plane** (more data): several board poses; each gives the board plane in the
+  camera frame (PnP) and the laser points that fall on the board. The camera -> laser
+  transform is the least-squares fit of every laser point onto its plane, with a
+  covariance from the residuals.
+
+Example:
+    >>> T = Transform.from_xyz_rpy((0.13, -0.05, 0.0), (0.0, 0.0, 0.0))
+    >>> static_transform_args(T, "base_scan", "camera_link")
+    '0.13 -0.05 0 0 0 0 base_scan camera_link'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.optimize import least_squares
+
+from floorsight.calibration.intrinsics import board_points, find_corners
+from floorsight.errors import CalibrationError
+from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, matrix_to_rpy
+from floorsight.types import CameraInfo, LaserScan
+
+
+@dataclass(frozen=True)
+class BoardSpec:
+    """Inner corners, square size and the white margin beyond the outer squares (m)."""
+
+    cols: int = 9
+    rows: int = 6
+    square: float = 0.025
+    margin: float = 0.03
+
+    @property
+    def width(self) -> float:
+        """Width of the white backing (what the laser sees)."""
+        return (self.cols + 1) * self.square + 2 * self.margin
+
+
+def board_pose(image: np.ndarray, camera: CameraInfo, board: BoardSpec) -> Transform:
+    """T_cam_board of an upright board: origin at the top-left inner corner as the camera
+    sees it, x to the right along the columns, y down the rows, z into the board.
+
+    Raises:
+        CalibrationError: the board is not found.
+    """
+    corners = find_corners(image, (board.cols, board.rows))
+    if corners is None:
+        raise CalibrationError(f"no {board.cols}x{board.rows} board in the image")
+    if corners[0, 0] > corners[-1, 0]:      # OpenCV may start at either end
+        corners = corners[::-1]
+    obj = board_points(board.cols, board.rows, board.square)
+    ok, rvec, tvec = cv2.solvePnP(obj, corners, camera.K, camera.D,
+                                  flags=cv2.SOLVEPNP_ITERATIVE)
+    if not ok:
+        raise CalibrationError("solvePnP failed on the board's corners")
+    R, _ = cv2.Rodrigues(rvec)
+    return Transform(R, tvec.reshape(3))
+
+
+def board_scan_points(scan: LaserScan, max_range: float = 1.5,
+                      sector: float = math.radians(60)) -> np.ndarray:
+    """The laser points (N x 2) on the board: the largest run of consecutive returns in
+    front of the robot (within ``sector`` of straight ahead and ``max_range``)."""
+    angles = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges))
+    ang = (angles + math.pi) % (2 * math.pi) - math.pi
+    ok = np.isfinite(scan.ranges) & (scan.ranges < max_range) & (np.abs(ang) < sector)
+    order = np.argsort(ang)
+    runs: list[list[int]] = []
+    for i in order:
+        if ok[i] and runs and runs[-1] and ok[runs[-1][-1]] and \
+                abs(scan.ranges[i] - scan.ranges[runs[-1][-1]]) < 0.05:
+            runs[-1].append(int(i))
+        elif ok[i]:
+            runs.append([int(i)])
+    if not runs:
+        raise CalibrationError("no laser returns in front of the robot: is the board there?")
+    best = max(runs, key=len)
+    r = scan.ranges[best].astype(np.float64)
+    return np.stack([r * np.cos(angles[best]), r * np.sin(angles[best])], axis=1)
+
+
+def _line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centroid and unit direction of the best line through 2-D points."""
+    c = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - c)
+    return c, vt[0]
+
+
+def third_point(image: np.ndarray, scan: LaserScan, camera: CameraInfo,
+                board: BoardSpec) -> Transform:
+    """T_laser_cam (camera optical frame -> laser frame) from one upright board whose first
+    inner corner lies on the laser plane."""
+    T_cam_board = board_pose(image, camera, board)
+    pts = board_scan_points(scan)
+    if len(pts) < 5:
+        raise CalibrationError(f"only {len(pts)} laser points on the board; move it nearer")
+    centre, d = _line(pts)
+    if d[1] > 0:            # x of the board points to the robot's right: -y in the laser
+        d = -d
+    normal = np.array([-d[1], d[0]])
+    if np.dot(normal, centre) < 0:
+        normal = -normal    # z into the board: away from the laser
+    # The ends of the laser's segment are the backing's edges; its middle, the board's.
+    along = (pts - centre) @ d
+    mid = centre + d * (along.min() + along.max()) / 2
+    offset = board.width / 2 - board.margin - board.square   # middle -> first corner
+    origin = mid - d * offset
+    x = np.array([d[0], d[1], 0.0])
+    z = np.array([normal[0], normal[1], 0.0])
+    y = np.cross(z, x)
+    T_laser_board = Transform(np.stack([x, y, z], axis=1), np.array([*origin, 0.0]))
+    return T_laser_board @ T_cam_board.inverse()
+
+
+@dataclass(frozen=True)
+class ExtrinsicsFit:
+    """A least-squares camera -> laser fit with its 1-sigma uncertainty."""
+
+    T_laser_cam: Transform
+    sigma_xyz_m: tuple[float, float, float]
+    sigma_rpy_rad: tuple[float, float, float]
+    rms_m: float
+    points: int
+
+
+def point_to_plane(views: Sequence[tuple[np.ndarray, LaserScan]], camera: CameraInfo,
+                   board: BoardSpec, initial: Transform | None = None) -> ExtrinsicsFit:
+    """T_laser_cam from several (image, scan) board views by point-to-plane least squares.
+
+    Raises:
+        CalibrationError: fewer than 3 usable views (the fit needs planes of 3 directions).
+    """
+    planes, scans = [], []
+    for image, scan in views:
+        try:
+            T_cb = board_pose(image, camera, board)
+            pts = board_scan_points(scan)
+        except CalibrationError:
+            continue
+        n = T_cb.R[:, 2]
+        planes.append((n, float(n @ T_cb.t)))
+        scans.append(np.hstack([pts, np.zeros((len(pts), 1))]))
+    if len(planes) < 3:
+        raise CalibrationError(f"{len(planes)} usable board views; at least 3 are needed, "
+                               "with the board turned differently in each")
+    T0 = initial if initial is not None else Transform(R_LINK_OPTICAL, np.zeros(3))
+    # Unknown: T_cam_laser (laser points into the camera frame), as rotation vector + t.
+    T0_cl = T0.inverse()
+    r0, _ = cv2.Rodrigues(T0_cl.R)
+    x0 = np.concatenate([r0.reshape(3), T0_cl.t])
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        R, _ = cv2.Rodrigues(x[:3])
+        out = [(p @ R.T + x[3:]) @ n - d for (n, d), p in zip(planes, scans, strict=True)]
+        return np.concatenate(out)
+
+    sol = least_squares(residuals, x0, method="lm")
+    R, _ = cv2.Rodrigues(sol.x[:3])
+    T_cl = Transform(R, sol.x[3:])
+    res = sol.fun
+    dof = max(1, len(res) - 6)
+    sigma2 = float(res @ res) / dof
+    J = sol.jac
+    try:
+        cov = np.linalg.inv(J.T @ J) * sigma2
+    except np.linalg.LinAlgError:
+        raise CalibrationError("the board views do not constrain the transform; turn the "
+                               "board more between views") from None
+    # Propagate to T_laser_cam (inverse) numerically.
+    T_lc = T_cl.inverse()
+    base = _params(T_lc)
+    eps = 1e-6
+    Jinv = np.zeros((6, 6))
+    for k in range(6):
+        dx = np.zeros(6)
+        dx[k] = eps
+        Rk, _ = cv2.Rodrigues(sol.x[:3] + dx[:3])
+        Jinv[:, k] = (_params(Transform(Rk, sol.x[3:] + dx[3:]).inverse()) - base) / eps
+    cov_lc = Jinv @ cov @ Jinv.T
+    s = np.sqrt(np.clip(np.diag(cov_lc), 0, None))
+    return ExtrinsicsFit(T_lc, (float(s[0]), float(s[1]), float(s[2])),
+                         (float(s[3]), float(s[4]), float(s[5])),
+                         float(np.sqrt(np.mean(res ** 2))), len(res))
+
+
+def _params(T: Transform) -> np.ndarray:
+    return np.array([*T.t, *matrix_to_rpy(T.R)])
+
+
+def static_transform_args(T_parent_child: Transform, parent: str, child: str) -> str:
+    """Arguments of ``rosrun tf2_ros static_transform_publisher x y z yaw pitch roll parent
+    child`` (note the yaw-pitch-roll order)."""
+    (x, y, z), (roll, pitch, yaw) = T_parent_child.xyz_rpy()
+    vals = [x, y, z, yaw, pitch, roll]
+    return " ".join(f"{v:.6g}" if abs(v) > 1e-12 else "0" for v in vals) + f" {parent} {child}"
+
+
+def urdf_joint(T_parent_child: Transform, parent: str, child: str,
+               name: str | None = None) -> str:
+    """A fixed URDF joint for the transform."""
+    (x, y, z), (roll, pitch, yaw) = T_parent_child.xyz_rpy()
+    return (f'<joint name="{name or child + "_joint"}" type="fixed">\n'
+            f'  <parent link="{parent}"/>\n  <child link="{child}"/>\n'
+            f'  <origin xyz="{x:.6g} {y:.6g} {z:.6g}" rpy="{roll:.6g} {pitch:.6g} {yaw:.6g}"/>\n'
+            f'</joint>')
+
+
+def camera_link_from_optical(T_parent_optical: Transform) -> Transform:
+    """The camera *link* frame (x forward, z up) from its optical frame, as URDFs name it."""
+    return Transform(T_parent_optical.R @ R_LINK_OPTICAL.T, T_parent_optical.t)
+
+
+def scan_to_dict(scan: LaserScan) -> dict[str, object]:
+    """A laser scan as JSON-friendly data (``ranges`` with null for no return)."""
+    return {
+        "stamp_ns": scan.stamp_ns, "frame_id": scan.frame_id,
+        "angle_min": scan.angle_min, "angle_increment": scan.angle_increment,
+        "range_min": scan.range_min, "range_max": scan.range_max,
+        "ranges": [float(r) if np.isfinite(r) else None for r in scan.ranges],
+    }
+
+
+def scan_from_dict(d: dict, source: str = "scan") -> LaserScan:
+    """The inverse of :func:`scan_to_dict`.
+
+    Raises:
+        CalibrationError: naming the source and the missing key.
+    """
+    try:
+        ranges = np.array([np.inf if r is None else float(r) for r in d["ranges"]],
+                          np.float32)
+        return LaserScan(int(d.get("stamp_ns", 0)), str(d.get("frame_id", "base_scan")),
+                         float(d["angle_min"]), float(d["angle_increment"]),
+                         float(d.get("range_min", 0.0)), float(d.get("range_max", np.inf)),
+                         ranges)
+    except KeyError as err:
+        raise CalibrationError(f"{source}: key {err} is missing from the scan") from None
+    except (TypeError, ValueError) as err:
+        raise CalibrationError(f"{source}: not a laser scan ({err})") from None
