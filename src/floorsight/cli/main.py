@@ -11,7 +11,19 @@ import sys
 
 import typer
 
-from floorsight.cli import calibrate, demo, detect, edges, filter, info, morph, run, sim, tune
+from floorsight.cli import (
+    calibrate,
+    demo,
+    detect,
+    edges,
+    filter,
+    info,
+    morph,
+    process,
+    run,
+    sim,
+    tune,
+)
 from floorsight.errors import FloorsightError
 
 app = typer.Typer(
@@ -27,6 +39,7 @@ app.command("morph")(morph.morph)
 app.command("tune")(tune.tune)
 app.command("demo")(demo.demo)
 app.command("detect-garbage")(detect.detect_garbage)
+app.command("process")(process.process)
 app.add_typer(sim.app, name="sim")
 app.add_typer(run.app, name="run")
 app.add_typer(calibrate.app, name="calibrate")

@@ -180,6 +180,48 @@ def laser_board_views_cmd(
     console.print(f"true: {truth}")
 
 
+@app.command("record")
+def record(
+    world: str = typer.Argument(..., help="Shipped world name or world YAML file."),
+    seconds: float = typer.Option(10.0, help="Simulated seconds to record."),
+    out: Path = typer.Option(..., help="Bag to write: NAME.bag (ros1), or a folder (ros2)."),
+    fmt: str = typer.Option("ros1", "--format", help="ros1, ros2 (.db3) or mcap."),
+    cmd: str | None = typer.Option(None, help="Constant LINEAR,ANGULAR instead of a patrol."),
+    rate: float = typer.Option(15.0, help="Camera rate in Hz."),
+    profile: str = typer.Option("d435_floor", help="Robot profile."),
+    size: str = typer.Option("424x240", help="Camera size WxH."),
+    seed: int = typer.Option(0, help="Seed of the world and the noise."),
+) -> None:
+    """Record a simulator run as a bag with the TurtleBot3 topic names (and the ground
+    truth beside it as OUT.truth.json)."""
+    from floorsight.control.waypoints import WaypointFollower
+    from floorsight.io.bags import FORMATS, SimBagWriter
+    from floorsight.sim.patrol import aisle_waypoints
+
+    if fmt not in FORMATS:
+        raise InvalidParameterError(f"--format {fmt!r}: allowed {', '.join(FORMATS)}")
+    if seconds <= 0 or rate <= 0:
+        raise InvalidParameterError("--seconds and --rate must be > 0")
+    sim = Simulator(load_world(world), robot_profile(profile, parse_size(size)), seed=seed,
+                    garbage_seed=seed)
+    follower = None if cmd is not None else WaypointFollower(aisle_waypoints(sim.world))
+    v_w = _parse_cmd(cmd) if cmd is not None else (0.0, 0.0)
+    n = max(1, math.ceil(seconds * rate))
+    with sim, SimBagWriter(out, fmt, sim.camera_info, sim.T_base_camera,
+                           sim.robot.laser_xyz) as bag, Progress(console=console) as progress:
+        task = progress.add_task("recording", total=n)
+        for _ in range(n):
+            c = follower.command(sim.pose) if follower is not None else v_w
+            step = sim.step(c, 1.0 / rate)
+            bag.write_step(step.frame, step.odom, step.scan, step.truth.pose)
+            progress.advance(task)
+        objects = [o.to_dict() for o in sim.scene.objects]
+        name = sim.world.name
+    truth = out.with_name(out.name + ".truth.json")
+    write_json(truth, {"world": name, "objects": objects})
+    console.print(f"wrote {out} ({fmt}, {n} frames) and {truth}")
+
+
 @app.command("map")
 def export_map(
     world: str = typer.Argument(..., help="Shipped world name or world YAML file."),

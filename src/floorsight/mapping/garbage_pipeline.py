@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +25,7 @@ from floorsight.geometry.transform import Transform
 from floorsight.mapping.garbage_map import GarbageMap, MapParams
 from floorsight.mapping.localise import Detection, localise
 from floorsight.mapping.occupancy import OccupancyGrid
-from floorsight.types import Frame
+from floorsight.types import Frame, Pose2D
 from floorsight.vision.garbage import GarbageSegmentation, segment
 
 log = logging.getLogger(__name__)
@@ -59,13 +60,18 @@ class GarbagePipeline:
         self.frames = 0
         self.skipped: Counter[str] = Counter()
 
-    def process(self, frame: Frame, keep_steps: bool = False) -> FrameResult | None:
-        """Run one frame; None (and a counted skip) when it cannot be placed on the map."""
+    def process(self, frame: Frame, keep_steps: bool = False,
+                pose_at: Callable[[int], Pose2D] | None = None) -> FrameResult | None:
+        """Run one frame; None (and a counted skip) when it cannot be placed on the map.
+
+        Args:
+            pose_at: map -> base pose lookup at a stamp (default: this pipeline's poses).
+        """
         self.frames += 1
         try:
             if self.T_base_cam is None:
                 raise FloorsightError("no camera mount (camera -> base transform) given")
-            pose = self.poses.at(frame.stamp_ns)
+            pose = (pose_at or self.poses.at)(frame.stamp_ns)
             depth = frame.depth if self.use_depth else None
             if depth is not None and depth.shape != frame.bgr.shape[:2]:
                 raise InvalidImageError(

@@ -1,0 +1,350 @@
+"""Recorded bags: ROS 1 ``.bag``, ROS 2 ``.db3`` and ``.mcap`` (via rosbags), written from
+simulator runs with the TurtleBot3 topic names and read back into core types.
+
+Example:
+    >>> fmt_of("run.bag"), fmt_of("run.mcap")
+    ('ros1', 'mcap')
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from floorsight.errors import BagError
+from floorsight.geometry.transform import Transform, matrix_to_quaternion, quaternion_to_matrix
+from floorsight.io import msgconv
+from floorsight.types import CameraInfo, Frame, LaserScan, Odometry, Pose2D
+
+FORMATS = ("ros1", "ros2", "mcap")
+RGB, RGB_INFO = "/camera/rgb/image_raw", "/camera/rgb/camera_info"
+DEPTH, DEPTH_INFO = "/camera/depth/image_raw", "/camera/depth/camera_info"
+TF_MSG = "geometry_msgs/TransformStamped[] transforms\n"
+
+
+def fmt_of(path: str | Path) -> str:
+    """The bag format a path names: ``.bag`` ROS 1, ``.mcap`` MCAP, else ROS 2 sqlite."""
+    p = Path(path)
+    return "ros1" if p.suffix == ".bag" else "mcap" if p.suffix == ".mcap" else "ros2"
+
+
+def _typestore(ros1: bool) -> Any:
+    ts = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    if "tf2_msgs/msg/TFMessage" not in ts.types:
+        ts.register(get_types_from_msg(TF_MSG, "tf2_msgs/msg/TFMessage"))
+    return ts
+
+
+class SimBagWriter:
+    """Writes simulator steps as a bag with the TurtleBot3 topic names.
+
+    ROS 1: ``PATH.bag``. ROS 2: a folder ``PATH`` with ``metadata.yaml`` and the ``.db3``
+    or ``.mcap`` file, as ``ros2 bag record`` makes.
+    """
+
+    def __init__(self, path: str | Path, fmt: str, camera: CameraInfo,
+                 T_base_cam: Transform, laser_xyz: tuple[float, float, float]) -> None:
+        if fmt not in FORMATS:
+            raise BagError(f"bag format {fmt!r}: allowed {', '.join(FORMATS)}")
+        self.path = Path(path)
+        self.fmt = fmt
+        self.ros1 = fmt == "ros1"
+        self.ts = _typestore(self.ros1)
+        if self.path.exists():
+            raise BagError(f"{self.path}: already exists; nothing is overwritten")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.ros1:
+            self._w: Any = Writer1(self.path)
+        else:
+            plugin = StoragePlugin.MCAP if fmt == "mcap" else StoragePlugin.SQLITE3
+            self._w = Writer2(self.path, version=9, storage_plugin=plugin)
+        self._w.open()
+        self._conns: dict[str, Any] = {}
+        self.camera = camera
+        self.T_base_cam = T_base_cam
+        self.laser_xyz = laser_xyz
+        self._static_written = False
+        self._seq = 0
+
+    # -- message builders --------------------------------------------------------------
+
+    def _T(self, name: str) -> Any:
+        return self.ts.types[name]
+
+    def _stamp(self, stamp_ns: int) -> Any:
+        return self._T("builtin_interfaces/msg/Time")(sec=stamp_ns // 10**9,
+                                                      nanosec=stamp_ns % 10**9)
+
+    def _header(self, stamp_ns: int, frame_id: str) -> Any:
+        H = self._T("std_msgs/msg/Header")
+        if self.ros1:
+            self._seq += 1
+            return H(seq=self._seq, stamp=self._stamp(stamp_ns), frame_id=frame_id)
+        return H(stamp=self._stamp(stamp_ns), frame_id=frame_id)
+
+    def _image(self, stamp_ns: int, frame_id: str, fields: dict[str, Any]) -> Any:
+        return self._T("sensor_msgs/msg/Image")(header=self._header(stamp_ns, frame_id),
+                                                **fields)
+
+    def _camera_info(self, stamp_ns: int, frame_id: str) -> Any:
+        f = msgconv.camera_info_fields(self.camera, ros2=not self.ros1)
+        ROI = self._T("sensor_msgs/msg/RegionOfInterest")
+        arrays = {k: np.asarray(v, np.float64) for k, v in f.items() if len(k) == 1}
+        return self._T("sensor_msgs/msg/CameraInfo")(
+            header=self._header(stamp_ns, frame_id), height=f["height"], width=f["width"],
+            distortion_model=f["distortion_model"], **arrays, binning_x=0, binning_y=0,
+            roi=ROI(x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))
+
+    def _transform(self, stamp_ns: int, parent: str, child: str, T: Transform) -> Any:
+        G = self.ts.types
+        q = matrix_to_quaternion(T.R)
+        return G["geometry_msgs/msg/TransformStamped"](
+            header=self._header(stamp_ns, parent), child_frame_id=child,
+            transform=G["geometry_msgs/msg/Transform"](
+                translation=G["geometry_msgs/msg/Vector3"](x=float(T.t[0]), y=float(T.t[1]),
+                                                           z=float(T.t[2])),
+                rotation=G["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])))
+
+    def _write(self, topic: str, msgtype: str, stamp_ns: int, msg: Any) -> None:
+        if topic not in self._conns:
+            self._conns[topic] = self._w.add_connection(topic, msgtype, typestore=self.ts)
+        data = self.ts.serialize_ros1(msg, msgtype) if self.ros1 else \
+            self.ts.serialize_cdr(msg, msgtype)
+        self._w.write(self._conns[topic], stamp_ns, data)
+
+    # -- public ------------------------------------------------------------------------
+
+    def write_step(self, frame: Frame | None, odom: Odometry, scan: LaserScan | None,
+                   map_pose: Pose2D) -> None:
+        """One simulator step: camera (colour, depth, infos), /odom, /scan and /tf
+        (map -> odom -> base_footprint), plus /tf_static once."""
+        s = odom.stamp_ns
+        if not self._static_written:
+            T_base_laser = Transform(np.eye(3), np.array(self.laser_xyz))
+            tfs = [self._transform(s, "base_footprint", self.camera.frame_id, self.T_base_cam),
+                   self._transform(s, "base_footprint", "base_scan", T_base_laser)]
+            self._write("/tf_static", "tf2_msgs/msg/TFMessage", s,
+                        self._T("tf2_msgs/msg/TFMessage")(transforms=tfs))
+            self._static_written = True
+        T_map_base = Transform.from_matrix(map_pose.to_matrix())
+        T_odom_base = Transform.from_matrix(odom.pose.to_matrix())
+        T_map_odom = T_map_base @ T_odom_base.inverse()
+        self._write("/tf", "tf2_msgs/msg/TFMessage", s, self._T("tf2_msgs/msg/TFMessage")(
+            transforms=[self._transform(s, "map", "odom", T_map_odom),
+                        self._transform(s, "odom", "base_footprint", T_odom_base)]))
+        G = self.ts.types
+        p = odom.pose
+        qz, qw = math.sin(p.yaw / 2), math.cos(p.yaw / 2)
+        pose = G["geometry_msgs/msg/PoseWithCovariance"](
+            pose=G["geometry_msgs/msg/Pose"](
+                position=G["geometry_msgs/msg/Point"](x=p.x, y=p.y, z=0.0),
+                orientation=G["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=qz, w=qw)),
+            covariance=np.zeros(36))
+        twist = G["geometry_msgs/msg/TwistWithCovariance"](
+            twist=G["geometry_msgs/msg/Twist"](
+                linear=G["geometry_msgs/msg/Vector3"](x=odom.linear, y=0.0, z=0.0),
+                angular=G["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=odom.angular)),
+            covariance=np.zeros(36))
+        self._write("/odom", "nav_msgs/msg/Odometry", s, G["nav_msgs/msg/Odometry"](
+            header=self._header(s, "odom"), child_frame_id="base_footprint", pose=pose,
+            twist=twist))
+        if scan is not None:
+            n = len(scan.ranges)
+            self._write("/scan", "sensor_msgs/msg/LaserScan", s, G["sensor_msgs/msg/LaserScan"](
+                header=self._header(s, scan.frame_id), angle_min=scan.angle_min,
+                angle_max=scan.angle_min + scan.angle_increment * (n - 1),
+                angle_increment=scan.angle_increment, time_increment=0.0, scan_time=0.0,
+                range_min=scan.range_min, range_max=scan.range_max,
+                ranges=scan.ranges.astype(np.float32), intensities=np.zeros(0, np.float32)))
+        if frame is not None:
+            fid = frame.camera_info.frame_id
+            self._write(RGB, "sensor_msgs/msg/Image", s,
+                        self._image(s, fid, msgconv.image_fields(frame.bgr, "bgr8")))
+            self._write(RGB_INFO, "sensor_msgs/msg/CameraInfo", s, self._camera_info(s, fid))
+            if frame.depth is not None:
+                self._write(DEPTH, "sensor_msgs/msg/Image", s,
+                            self._image(s, fid, msgconv.depth_fields(frame.depth)))
+                self._write(DEPTH_INFO, "sensor_msgs/msg/CameraInfo", s,
+                            self._camera_info(s, fid))
+
+    def close(self) -> None:
+        """Finish the bag (index, metadata)."""
+        self._w.close()
+
+    def __enter__(self) -> SimBagWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+
+# ------------------------------------------------------------------------ reading ----
+
+
+@dataclass
+class BagTopics:
+    """Which topics hold what."""
+
+    rgb: str
+    depth: str | None
+    info: str | None
+    listing: dict[str, str] = field(default_factory=dict)
+
+
+def _bag_paths(paths: Sequence[str | Path]) -> list[Path]:
+    out = []
+    for p in map(Path, paths):
+        if not p.exists():
+            raise BagError(f"{p}: no such bag")
+        if p.is_file() and p.suffix in (".db3", ".mcap") and (p.parent / "metadata.yaml").exists():
+            p = p.parent
+        out.append(p)
+    return out
+
+
+def open_bags(paths: Sequence[str | Path]) -> AnyReader:
+    """An opened rosbags AnyReader over the bags (ROS 1 files, ROS 2 folders or their
+    ``.db3`` / ``.mcap`` files).
+
+    Raises:
+        BagError: a path that is missing or not a bag.
+    """
+    bag_paths = _bag_paths(paths)
+    try:
+        reader = AnyReader(bag_paths, default_typestore=_typestore(True))
+        reader.open()
+    except Exception as err:  # rosbags raises its own families per format
+        raise BagError(f"{', '.join(map(str, bag_paths))}: cannot read as a bag ({err})") from None
+    return reader
+
+
+def find_topics(reader: AnyReader, rgb: str | None = None, depth: str | None = None,
+                info: str | None = None) -> BagTopics:
+    """Find the colour, depth and camera-info topics by type and encoding (or check the
+    named ones).
+
+    Raises:
+        BagError: listing what the bag does contain.
+    """
+    listing = {c.topic: c.msgtype for c in reader.connections}
+
+    def fail(what: str) -> BagError:
+        lines = ", ".join(f"{t} ({m})" for t, m in sorted(listing.items()))
+        return BagError(f"{what}; the bag has: {lines}")
+
+    for name, topic in (("--rgb", rgb), ("--depth", depth), ("--info", info)):
+        if topic is not None and topic not in listing:
+            raise fail(f"{name} {topic} is not in the bag")
+    images = [t for t, m in listing.items() if m == "sensor_msgs/msg/Image"]
+    encodings = {}
+    for t in images:
+        conns = [c for c in reader.connections if c.topic == t]
+        for conn, _, raw in reader.messages(connections=conns):
+            first: Any = reader.deserialize(raw, conn.msgtype)
+            encodings[t] = str(first.encoding)
+            break
+    if rgb is None:
+        colour = [t for t in images if encodings.get(t) in ("bgr8", "rgb8", "bgra8", "rgba8")]
+        if not colour:
+            raise fail("no colour image topic (sensor_msgs/Image, bgr8/rgb8)")
+        rgb = sorted(colour, key=lambda t: ("color" not in t and "rgb" not in t, t))[0]
+    if depth is None:
+        d = [t for t in images if encodings.get(t) in msgconv.DEPTH_ENCODINGS]
+        depth = sorted(d, key=lambda t: ("aligned" not in t, t))[0] if d else None
+    if depth is not None and depth == rgb:
+        raise BagError(f"{rgb} cannot be both the colour and the depth topic")
+    if depth is not None and depth in encodings and \
+            encodings[depth] not in msgconv.DEPTH_ENCODINGS:
+        raise BagError(f"depth topic {depth} has encoding {encodings[depth]!r}; allowed: "
+                       f"{', '.join(msgconv.DEPTH_ENCODINGS)}")
+    if rgb in encodings and encodings[rgb] not in msgconv.ENCODINGS:
+        raise BagError(f"colour topic {rgb} has encoding {encodings[rgb]!r}, which is not "
+                       f"supported; allowed: {', '.join(msgconv.ENCODINGS)}")
+    if info is None:
+        prefix = rgb.rsplit("/", 1)[0]
+        infos = [t for t, m in listing.items() if m == "sensor_msgs/msg/CameraInfo"]
+        same = [t for t in infos if t.startswith(prefix + "/")]
+        candidates = same or infos
+        info = candidates[0] if candidates else None
+    if info is None:
+        raise fail("no sensor_msgs/CameraInfo topic for the camera model")
+    return BagTopics(rgb, depth, info, listing)
+
+
+@dataclass(frozen=True)
+class BagFrame:
+    """A colour frame with its depth (nearest in time) from a bag."""
+
+    frame: Frame
+
+
+def _stamp_ns(header: Any) -> int:
+    return int(header.stamp.sec) * 10**9 + int(header.stamp.nanosec)
+
+
+def _T_of(tr: Any) -> Transform:
+    t, q = tr.transform.translation, tr.transform.rotation
+    return Transform(quaternion_to_matrix((q.x, q.y, q.z, q.w)), np.array([t.x, t.y, t.z]))
+
+
+def read_stream(reader: AnyReader, topics: BagTopics, max_depth_gap_ns: int = 30_000_000
+                ) -> Iterator[tuple[str, Any]]:
+    """Everything the garbage pipeline needs, in time order:
+    ``("tf", (stamp, parent, child, Transform, static))``, ``("info", CameraInfo)`` and
+    ``("frame", Frame)`` (colour with the nearest depth, when within ``max_depth_gap_ns``).
+    Undecodable messages are yielded as ``("bad", reason)`` and skipped."""
+    wanted = {topics.rgb, topics.depth, topics.info, "/tf", "/tf_static"}
+    conns = [c for c in reader.connections if c.topic in wanted]
+    depth_buf: list[tuple[int, np.ndarray]] = []
+    pending: list[tuple[int, np.ndarray, str]] = []
+    camera: CameraInfo | None = None
+
+    def flush(final: bool = False) -> Iterator[tuple[str, Any]]:
+        while pending and camera is not None:
+            s, bgr, fid = pending[0]
+            later = [d for d in depth_buf if d[0] >= s]
+            if not final and not later and topics.depth is not None:
+                return
+            best = min(depth_buf, key=lambda d: abs(d[0] - s)) if depth_buf else None
+            depth = best[1] if best is not None and abs(best[0] - s) <= max_depth_gap_ns \
+                else None
+            pending.pop(0)
+            cam = CameraInfo(camera.width, camera.height, camera.K, camera.D, camera.R,
+                             camera.P, camera.distortion_model, fid or camera.frame_id)
+            yield "frame", Frame(s, cam.frame_id, bgr, cam, depth)
+            while len(depth_buf) > 1 and depth_buf[0][0] < s - max_depth_gap_ns:
+                depth_buf.pop(0)
+
+    for conn, _, raw in reader.messages(connections=conns):
+        try:
+            msg: Any = reader.deserialize(raw, conn.msgtype)
+            if conn.topic in ("/tf", "/tf_static"):
+                for tr in msg.transforms:
+                    yield "tf", (_stamp_ns(tr.header), str(tr.header.frame_id),
+                                 str(tr.child_frame_id), _T_of(tr), conn.topic == "/tf_static")
+            elif conn.topic == topics.info:
+                if camera is None:
+                    camera = msgconv.camera_info_from_msg(msg)
+                    yield "info", camera
+            elif conn.topic == topics.depth:
+                depth_buf.append((_stamp_ns(msg.header), msgconv.depth_to_metres(msg)))
+            elif conn.topic == topics.rgb:
+                pending.append((_stamp_ns(msg.header), msgconv.image_to_bgr(msg),
+                                str(msg.header.frame_id)))
+        except Exception as err:  # a malformed message: counted, not fatal
+            yield "bad", f"{conn.topic}: {err}"
+            continue
+        yield from flush()
+    yield from flush(final=True)

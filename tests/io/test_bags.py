@@ -1,0 +1,96 @@
+"""Bags written by the simulator and processed offline: ROS 1, ROS 2 sqlite and MCAP."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from floorsight.errors import BagError
+from floorsight.io.bag_pipeline import process_bags
+from floorsight.io.bags import SimBagWriter, find_topics, open_bags
+from floorsight.mapping.garbage_pipeline import GarbagePipeline
+from floorsight.sim.robot import robot_profile
+from floorsight.sim.simulator import Simulator
+from tests.cli.test_cli import run
+
+FORMATS = {"ros1": "run.bag", "ros2": "run_ros2", "mcap": "run_mcap"}
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """One short aisle run, written in all three formats, plus the live pipeline result."""
+    d = tmp_path_factory.mktemp("bags")
+    sim = Simulator("supermarket_aisle", robot_profile("d435_floor", (212, 120)), seed=0)
+    writers = {f: SimBagWriter(d / name, f, sim.camera_info, sim.T_base_camera,
+                               sim.robot.laser_xyz) for f, name in FORMATS.items()}
+    live = GarbagePipeline("floor", sim.T_base_camera)
+    for _ in range(45):
+        step = sim.step((0.25, 0.0), 1 / 15)
+        live.poses.add(step.stamp_ns, step.truth.pose)
+        live.process(step.frame)
+        for w in writers.values():
+            w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
+    for w in writers.values():
+        w.close()
+    sim.close()
+    return d, live
+
+
+@pytest.mark.parametrize("fmt", list(FORMATS))
+def test_processing_a_bag_matches_the_live_run(recorded, fmt):
+    d, live = recorded
+    path = d / FORMATS[fmt]
+    if fmt == "mcap":
+        path = path / "run_mcap.mcap"          # the file inside the folder works too
+    result = process_bags([path])
+    assert result.topics == {"rgb": "/camera/rgb/image_raw",
+                             "depth": "/camera/depth/image_raw",
+                             "info": "/camera/rgb/camera_info"}
+    assert result.pipeline.frames == 45 and not result.pipeline.skipped
+    got = result.pipeline.map.items(confirmed_only=False)
+    want = live.map.items(confirmed_only=False)
+    assert len(got) == len(want) > 0
+    for a, b in zip(got, want, strict=True):
+        assert np.hypot(a.x - b.x, a.y - b.y) < 0.005       # depth stored as whole mm
+
+
+def test_missing_topics_list_what_the_bag_has(recorded):
+    d, _ = recorded
+    reader = open_bags([d / "run.bag"])
+    with pytest.raises(BagError, match=r"--rgb /camera/color/image_raw is not in the bag; "
+                                       r"the bag has: /camera/depth/camera_info"):
+        find_topics(reader, rgb="/camera/color/image_raw")
+    reader.close()
+    with pytest.raises(BagError, match="no such bag"):
+        open_bags([d / "nope.bag"])
+    (d / "junk.bag").write_bytes(b"not a bag at all")
+    with pytest.raises(BagError, match="cannot read as a bag"):
+        open_bags([d / "junk.bag"])
+
+
+def test_wrong_encodings_are_clear_errors(recorded):
+    d, _ = recorded
+    with pytest.raises(BagError, match="cannot be both the colour and the depth topic"):
+        process_bags([d / "run.bag"], depth="/camera/rgb/image_raw")
+    with pytest.raises(BagError, match=r"depth topic /camera/rgb/image_raw has encoding "
+                                       r"'bgr8'; allowed: 16UC1"):
+        process_bags([d / "run.bag"], rgb="/camera/depth/image_raw",
+                     depth="/camera/rgb/image_raw")
+
+
+def test_record_and_process_commands(capsys, tmp_path):
+    bag = tmp_path / "a.bag"
+    code, _, err = run(capsys, "sim", "record", "supermarket_aisle", "--seconds", "2",
+                       "--size", "212x120", "--out", str(bag))
+    assert code == 0, err
+    assert bag.exists() and (tmp_path / "a.bag.truth.json").exists()
+    code, _, err = run(capsys, "process", str(bag), "--truth", str(tmp_path / "a.bag.truth.json"),
+                       "--out", str(tmp_path / "p"))
+    assert code == 0, err
+    m = json.loads((tmp_path / "p" / "metrics.json").read_text())
+    assert m["run"]["frames"] == 30 and "floor" in m
+    assert (tmp_path / "p" / "garbage_map.png").exists()
+    code, _, err = run(capsys, "sim", "record", "supermarket_aisle", "--out", str(bag))
+    assert code == 2 and "already exists" in err
