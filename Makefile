@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint typecheck unit docs bench system-deps clean
+.PHONY: demo test lint typecheck unit docs bench system-deps system-deps-ros clean
 
 $(VENV)/.run: pyproject.toml | system-deps
 	$(PY) -m venv $(VENV)
@@ -14,7 +14,7 @@ $(VENV)/.run: pyproject.toml | system-deps
 	$(BIN)/pip install -q -e .
 	touch $@
 
-$(VENV)/.dev: pyproject.toml | system-deps
+$(VENV)/.dev: pyproject.toml | system-deps-ros
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'
@@ -23,11 +23,14 @@ $(VENV)/.dev: pyproject.toml | system-deps
 system-deps:
 	@bash scripts/system-deps.sh
 
+system-deps-ros:
+	@bash scripts/system-deps.sh ros
+
 demo: $(VENV)/.run
 	$(BIN)/floorsight demo
 
 lint: $(VENV)/.dev
-	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff check src tests benchmarks scripts conftest.py
 
 typecheck: $(VENV)/.dev
 	$(BIN)/mypy

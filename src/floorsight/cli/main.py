@@ -20,6 +20,7 @@ from floorsight.cli import (
     info,
     morph,
     process,
+    ros,
     run,
     sim,
     tune,
@@ -40,6 +41,8 @@ app.command("tune")(tune.tune)
 app.command("demo")(demo.demo)
 app.command("detect-garbage")(detect.detect_garbage)
 app.command("process")(process.process)
+app.command("ros", context_settings={"allow_extra_args": True,
+                                     "ignore_unknown_options": True})(ros.ros)
 app.add_typer(sim.app, name="sim")
 app.add_typer(run.app, name="run")
 app.add_typer(calibrate.app, name="calibrate")

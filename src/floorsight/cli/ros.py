@@ -1,0 +1,30 @@
+"""``floorsight ros NODE [_param:=value ...] [topic:=remapped ...]``: start a node as
+``rosrun`` would."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from floorsight.errors import InvalidParameterError
+
+NODE_NAMES = ("sim_bridge", "line_follower", "colour_search", "garbage_detector")
+
+
+def ros(
+    ctx: typer.Context,
+    node: str = typer.Argument(..., help=f"One of: {', '.join(NODE_NAMES)}."),
+) -> None:
+    """Start a ROS 1 node (needs a running roscore; ROS_MASTER_URI as usual)."""
+    if node not in NODE_NAMES:
+        raise InvalidParameterError(f"node {node!r} is not known; allowed: "
+                                    f"{', '.join(NODE_NAMES)}")
+    from floorsight.ros1 import ensure_rospy
+
+    ensure_rospy()
+    from floorsight.ros1.nodes import NODES
+
+    # rospy reads _param:=value and remappings from sys.argv, as under rosrun.
+    sys.argv = [f"floorsight-{node}", *ctx.args]
+    NODES[node]()

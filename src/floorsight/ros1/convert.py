@@ -1,0 +1,96 @@
+"""Core types <-> rospy messages (on top of :mod:`floorsight.io.msgconv`)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import Pose, Quaternion, TransformStamped
+from sensor_msgs.msg import CameraInfo as CameraInfoMsg
+from sensor_msgs.msg import Image, LaserScan
+from std_msgs.msg import Header
+
+from floorsight.geometry.transform import Transform, matrix_to_quaternion, quaternion_to_matrix
+from floorsight.io import msgconv
+from floorsight.types import CameraInfo, Pose2D
+from floorsight.types import LaserScan as CoreScan
+
+
+def ros_time(stamp_ns: int) -> rospy.Time:
+    """A rospy.Time from nanoseconds."""
+    return rospy.Time(stamp_ns // 10**9, stamp_ns % 10**9)
+
+
+def stamp_ns(t: Any) -> int:
+    """Nanoseconds of a rospy.Time."""
+    return int(t.secs) * 10**9 + int(t.nsecs)
+
+
+def header(stamp: int, frame_id: str) -> Header:
+    """A std_msgs/Header."""
+    return Header(stamp=ros_time(stamp), frame_id=frame_id)
+
+
+def image_msg(array: np.ndarray, encoding: str, stamp: int, frame_id: str) -> Image:
+    """A sensor_msgs/Image."""
+    f = msgconv.image_fields(array, encoding)
+    f["data"] = bytes(f["data"])
+    return Image(header=header(stamp, frame_id), **f)
+
+
+def depth_msg(depth_m: np.ndarray, stamp: int, frame_id: str, encoding: str = "32FC1"
+              ) -> Image:
+    """A depth sensor_msgs/Image (32FC1 metres, as Gazebo's depth camera publishes)."""
+    f = msgconv.depth_fields(depth_m, encoding)
+    f["data"] = bytes(f["data"])
+    return Image(header=header(stamp, frame_id), **f)
+
+
+def camera_info_msg(cam: CameraInfo, stamp: int) -> CameraInfoMsg:
+    """A sensor_msgs/CameraInfo (ROS 1 upper-case matrices)."""
+    f = msgconv.camera_info_fields(cam)
+    return CameraInfoMsg(header=header(stamp, cam.frame_id), height=f["height"],
+                         width=f["width"], distortion_model=f["distortion_model"],
+                         D=list(f["D"]), K=list(f["K"]), R=list(f["R"]), P=list(f["P"]))
+
+
+def scan_msg(scan: CoreScan) -> LaserScan:
+    """A sensor_msgs/LaserScan."""
+    n = len(scan.ranges)
+    return LaserScan(header=header(scan.stamp_ns, scan.frame_id), angle_min=scan.angle_min,
+                     angle_max=scan.angle_min + scan.angle_increment * (n - 1),
+                     angle_increment=scan.angle_increment, range_min=scan.range_min,
+                     range_max=scan.range_max, ranges=scan.ranges.tolist())
+
+
+def transform_msg(stamp: int, parent: str, child: str, T: Transform) -> TransformStamped:
+    """A geometry_msgs/TransformStamped."""
+    m = TransformStamped()
+    m.header = header(stamp, parent)
+    m.child_frame_id = child
+    m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = (
+        float(v) for v in T.t)
+    q = matrix_to_quaternion(T.R)
+    m.transform.rotation = Quaternion(*q)
+    return m
+
+
+def transform_of(m: Any) -> Transform:
+    """A Transform of a geometry_msgs/TransformStamped."""
+    t, q = m.transform.translation, m.transform.rotation
+    return Transform(quaternion_to_matrix((q.x, q.y, q.z, q.w)), np.array([t.x, t.y, t.z]))
+
+
+def pose_msg(x: float, y: float, yaw: float = 0.0) -> Pose:
+    """A geometry_msgs/Pose on the floor."""
+    p = Pose()
+    p.position.x, p.position.y = x, y
+    p.orientation = Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    return p
+
+
+def planar_of(T: Transform) -> Pose2D:
+    """The planar part of a transform."""
+    return Pose2D(float(T.t[0]), float(T.t[1]), math.atan2(T.R[1, 0], T.R[0, 0]))

@@ -1,0 +1,147 @@
+"""ROS 1 with a real roscore and rospy: the simulator as a Gazebo stand-in, the behaviours
+and the garbage detector as separate processes, and rosbag recordings processed offline."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numpy as np
+import pytest
+
+from tests.ros.conftest import HAVE_ROS, WHY, wait_for
+
+pytestmark = [pytest.mark.skipif(not HAVE_ROS, reason=WHY), pytest.mark.integration]
+
+
+class Latest:
+    """Keeps every message of a topic (thread-safe)."""
+
+    def __init__(self, topic: str, msg_type: type) -> None:
+        import rospy
+
+        self.msgs: list = []
+        self._lock = threading.Lock()
+        self.sub = rospy.Subscriber(topic, msg_type, self._cb, queue_size=50)
+
+    def _cb(self, msg: object) -> None:
+        with self._lock:
+            self.msgs.append(msg)
+
+    @property
+    def last(self):  # type: ignore[no-untyped-def]
+        with self._lock:
+            return self.msgs[-1] if self.msgs else None
+
+    def close(self) -> None:
+        self.sub.unregister()
+
+
+def test_sim_bridge_and_line_follower_drive_along_the_line(nodes):
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Image
+
+    nodes.node("sim_bridge", "_world:=line_following", "_size:=212x120")
+    nodes.node("line_follower", "image:=/camera/rgb/image_raw")
+    # A plain rospy subscriber, as a course node would write it.
+    images = Latest("/camera/rgb/image_raw", Image)
+    cmds = Latest("/cmd_vel", Twist)
+    odom = Latest("/odom", Odometry)
+    try:
+        wait_for(lambda: images.last is not None, 60, "/camera/rgb/image_raw")
+        img = images.last
+        assert (img.width, img.height, img.encoding) == (212, 120, "bgr8")
+        assert len(img.data) == img.step * img.height
+        wait_for(lambda: cmds.last is not None, 30, "/cmd_vel from line_follower")
+        assert cmds.last.linear.x == pytest.approx(0.1)
+
+        def travelled() -> float:
+            m = odom.last
+            return 0.0 if m is None else math.hypot(m.pose.pose.position.x,
+                                                    m.pose.pose.position.y)
+
+        wait_for(lambda: travelled() > 0.5, 60, "the robot to drive 0.5 m along the line")
+        # Driving along the first straight (towards -x): the odometry frame starts at the
+        # spawn facing the line's direction, so y stays near 0.
+        assert abs(odom.last.pose.pose.position.y) < 0.05
+    finally:
+        for s in (images, cmds, odom):
+            s.close()
+
+
+def test_garbage_detector_markers_lie_on_true_items_and_a_bag_gives_the_same(nodes, tmp_path):
+    import rospy
+    from geometry_msgs.msg import PoseArray, Twist
+    from visualization_msgs.msg import MarkerArray
+
+    from floorsight.io.bag_pipeline import process_bags
+    from floorsight.sim.robot import robot_profile
+    from floorsight.sim.scene import build_scene
+    from floorsight.sim.world import load_world
+
+    truth = np.array([o.position[:2] for o in build_scene(
+        load_world("supermarket_aisle"), robot_profile("d435_floor", (424, 240))).objects
+        if o.category == "garbage"])
+    bag = tmp_path / "live.bag"
+    nodes.node("sim_bridge", "_world:=supermarket_aisle", "_profile:=d435_floor",
+               "_size:=424x240")
+    nodes.node("garbage_detector")
+    recorder = nodes.start("rosbag", "rosbag", "record", "-O", str(bag),
+                           "/camera/rgb/image_raw", "/camera/depth/image_raw",
+                           "/camera/rgb/camera_info", "/tf", "/tf_static")
+    markers = Latest("/garbage/markers", MarkerArray)
+    poses = Latest("/garbage/poses", PoseArray)
+    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    drive = Twist()
+    drive.linear.x = 0.25
+    # Wall-clock publishing: each test's simulator restarts the ROS clock, and a
+    # rospy.Timer on sim time stalls when time moves backwards.
+    stop = threading.Event()
+
+    def publish() -> None:
+        while not stop.wait(0.1):
+            pub.publish(drive)
+
+    threading.Thread(target=publish, daemon=True).start()
+    try:
+        wait_for(lambda: markers.last is not None and len(markers.last.markers) >= 3, 150,
+                 "three confirmed garbage markers")
+        ids = [m.id for m in markers.last.markers]
+        assert len(set(ids)) == len(ids)
+        for m in markers.last.markers:
+            d = np.min(np.hypot(truth[:, 0] - m.pose.position.x,
+                                truth[:, 1] - m.pose.position.y))
+            assert d < 0.10, f"marker {m.id} is {d:.2f} m from the nearest true item"
+        live = [(p.position.x, p.position.y) for p in poses.last.poses]
+    finally:
+        stop.set()
+        for s in (markers, poses):
+            s.close()
+    nodes.stop(recorder)                                  # SIGINT: rosbag closes the file
+    wait_for(bag.exists, 30, f"rosbag to finish {bag.name}")   # renamed from .bag.active
+    result = process_bags([bag])
+    offline = result.pipeline.positions()
+    assert len(offline) >= len(live) - 1
+    for x, y in live:
+        assert np.min(np.hypot(offline[:, 0] - x, offline[:, 1] - y)) < 0.05
+
+
+def test_roslaunch_brings_up_the_simulator_with_a_behaviour(nodes):
+    import os
+    import sys
+    from pathlib import Path
+
+    from std_msgs.msg import String
+
+    repo = Path(__file__).resolve().parents[2]
+    nodes.env = dict(nodes.env, ROS_PACKAGE_PATH=f"{repo / 'ros'}:/usr/share",
+                     PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
+    nodes.start("roslaunch", "roslaunch", "floorsight_ros", "line_follow.launch",
+                "world:=line_following_setup")
+    state = Latest("/line_follower/state", String)
+    try:
+        wait_for(lambda: state.last is not None and state.last.data == "follow", 90,
+                 "the launched line follower to follow the line")
+    finally:
+        state.close()
