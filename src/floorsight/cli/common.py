@@ -10,6 +10,7 @@ import numpy as np
 from rich.console import Console
 
 from floorsight.io.images import write_image
+from floorsight.io.results import json_default
 
 console = Console(stderr=False, highlight=False)
 
@@ -32,14 +33,4 @@ def save_steps(folder: Path, steps: dict[str, np.ndarray]) -> list[Path]:
 
 def print_json(data: Any) -> None:
     """Print ``data`` as indented JSON on stdout (nothing else is printed with --json)."""
-    print(json.dumps(data, indent=2, default=_jsonable))
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, Path):
-        return str(x)
-    raise TypeError(f"not JSON serialisable: {type(x).__name__}")
+    print(json.dumps(data, indent=2, default=json_default))

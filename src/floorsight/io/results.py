@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 
-def _default(x: Any) -> Any:
+def json_default(x: Any) -> Any:
+    """JSON for numpy scalars and arrays and paths (``json.dumps(default=...)``)."""
     if isinstance(x, np.generic):
         return x.item()
     if isinstance(x, np.ndarray):
@@ -46,4 +47,4 @@ def write_text_atomic(path: str | Path, text: str) -> None:
 
 def write_json(path: str | Path, data: Any) -> None:
     """Write ``data`` as indented JSON, atomically."""
-    write_text_atomic(path, json.dumps(data, indent=2, default=_default) + "\n")
+    write_text_atomic(path, json.dumps(data, indent=2, default=json_default) + "\n")

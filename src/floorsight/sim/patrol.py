@@ -22,7 +22,7 @@ from floorsight.sim.scene import ObjectTruth
 from floorsight.sim.simulator import Simulator
 from floorsight.sim.world import World, load_world
 from floorsight.sim.world_map import occupancy_from_world
-from floorsight.types import Frame, Pose2D
+from floorsight.types import Frame
 
 
 @dataclass
@@ -89,7 +89,7 @@ def run_patrol(
         while not follower.done and sim.time_s < max_seconds:
             cmd = follower.command(sim.pose)
             step = sim.step(cmd, dt, scan=False)
-            pose = step.truth.pose if use_true_pose else _odom_in_map(sim, step.odom.pose)
+            pose = step.truth.pose if use_true_pose else sim.odom_in_world(step.odom.pose)
             trajectory.append((step.stamp_ns, pose.x, pose.y, pose.yaw))
             results = {}
             for name, gp in runs.items():
@@ -104,10 +104,3 @@ def run_patrol(
         objects = sim.scene.objects
         sim_seconds = sim.time_s
     return PatrolResult(sim.world, runs, objects, trajectory, grid, samples, sim_seconds)
-
-
-def _odom_in_map(sim: Simulator, odom: Pose2D) -> Pose2D:
-    s = sim.world.spawn
-    c, si = np.cos(s.yaw), np.sin(s.yaw)
-    return Pose2D(s.x + c * odom.x - si * odom.y, s.y + si * odom.x + c * odom.y,
-                  s.yaw + odom.yaw)

@@ -8,7 +8,6 @@ Example:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
@@ -25,7 +24,6 @@ from floorsight.control.behaviours import (
 from floorsight.sim.robot import RobotProfile, robot_profile
 from floorsight.sim.simulator import Simulator
 from floorsight.sim.world import World, load_world
-from floorsight.types import Pose2D
 
 
 @dataclass
@@ -37,13 +35,6 @@ class RunResult:
     metrics: dict[str, object]
     frames: list[np.ndarray] = field(default_factory=list)
     states: list[str] = field(default_factory=list)
-
-
-def _odom_in_world(sim: Simulator, odom: Pose2D) -> Pose2D:
-    s = sim.world.spawn
-    c, si = math.cos(s.yaw), math.sin(s.yaw)
-    return Pose2D(s.x + c * odom.x - si * odom.y, s.y + si * odom.x + c * odom.y,
-                  s.yaw + odom.yaw)
 
 
 def run_colour_search(
@@ -122,7 +113,7 @@ def run_line_follow(
         n = 0
         while not behaviour.done and sim.time_s < max_seconds:
             assert step.frame is not None
-            cmd = behaviour.step(step.frame, _odom_in_world(sim, step.odom.pose))
+            cmd = behaviour.step(step.frame, sim.odom_in_world(step.odom.pose))
             states.append(cmd.state)
             if keep_every and n % keep_every == 0:
                 frames.append(step.frame.bgr)

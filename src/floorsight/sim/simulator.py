@@ -245,6 +245,14 @@ class Simulator:
         ranges = np.where((dist >= lo) & (dist <= hi), dist, np.inf).astype(np.float32)
         return LaserScan(self.stamp_ns, LASER_FRAME, 0.0, 2 * math.pi / n, lo, hi, ranges)
 
+    def odom_in_world(self, odom: Pose2D) -> Pose2D:
+        """An odometry pose (odom frame: the spawn pose) in world coordinates: where the
+        robot believes it is, drift included."""
+        s = self.world.spawn
+        c, si = math.cos(s.yaw), math.sin(s.yaw)
+        return Pose2D(s.x + c * odom.x - si * odom.y, s.y + si * odom.x + c * odom.y,
+                      s.yaw + odom.yaw)
+
     def T_map_camera(self) -> Transform:
         """True transform from the camera's optical frame into the world (map) frame."""
         return Transform.from_matrix(self.drive.pose.to_matrix()) @ self.T_base_camera
