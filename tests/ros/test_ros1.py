@@ -145,3 +145,33 @@ def test_roslaunch_brings_up_the_simulator_with_a_behaviour(nodes):
                  "the launched line follower to follow the line")
     finally:
         state.close()
+
+
+def test_a_malformed_image_is_counted_and_the_node_keeps_running(nodes):
+    import rospy
+    from geometry_msgs.msg import Twist
+    from sensor_msgs.msg import Image
+    from std_msgs.msg import String
+
+    from floorsight.io import msgconv
+
+    nodes.node("line_follower", "image:=/test/image", "_finish_color:=")
+    pub = rospy.Publisher("/test/image", Image, queue_size=10)
+    state = Latest("/line_follower/state", String)
+    cmds = Latest("/cmd_vel", Twist)
+    wait_for(lambda: pub.get_num_connections() > 0, 30, "line_follower to subscribe")
+    bad = Image(height=4, width=4, encoding="yuv422", step=8, data=bytes(32))
+    img = np.full((120, 212, 3), 110, np.uint8)
+    img[90:, 100:112] = (255, 0, 255)                       # a magenta line ahead
+    good = Image(**{**msgconv.image_fields(img, "bgr8"), "data": img.tobytes()})
+    try:
+        for _ in range(3):
+            pub.publish(bad)
+        wait_for(lambda: (pub.publish(good), state.last is not None)[1], 30,
+                 "a state after the malformed images")
+        assert state.last.data == "follow" and cmds.last.linear.x > 0
+    finally:
+        state.close()
+        cmds.close()
+    log = (nodes.logdir / "line_follower.log").read_text()
+    assert "skipped a malformed message" in log and "yuv422" in log
