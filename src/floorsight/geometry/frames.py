@@ -55,6 +55,11 @@ class PoseBuffer:
     def __len__(self) -> int:
         return len(self._stamps)
 
+    @property
+    def newest_ns(self) -> int:
+        """The stamp of the newest sample (-1 when empty)."""
+        return self._stamps[-1] if self._stamps else -1
+
     def at(self, stamp_ns: int) -> Pose2D:
         """The pose at ``stamp_ns``.
 

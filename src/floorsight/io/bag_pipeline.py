@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +21,7 @@ from floorsight.geometry.transform import Transform
 from floorsight.io.bags import find_topics, open_bags, read_stream
 from floorsight.mapping.garbage_pipeline import GarbagePipeline
 from floorsight.mapping.occupancy import OccupancyGrid
-from floorsight.types import Pose2D
+from floorsight.types import Frame, Pose2D
 
 log = logging.getLogger(__name__)
 
@@ -88,33 +88,49 @@ def process_bags(paths: Sequence[str | Path], pipeline: str = "floor",
         gp: GarbagePipeline | None = None
         traj: list[tuple[int, float, float, float]] = []
         bad: Counter[str] = Counter()
-        frames = 0
-        for kind, item in read_stream(reader, topics):
-            if kind == "tf":
-                tf.add(*item)
-            elif kind == "bad":
-                bad[item.split(":", 1)[0]] += 1
-                if bad.total() <= 3:
-                    log.warning("skipped a malformed message: %s", item)
-            elif kind == "frame":
-                frame = item
-                if gp is None:
-                    mount = [T for (p, c), T in tf.static.items()
-                             if p == "base_footprint" and c == frame.frame_id]
-                    if not mount:
-                        raise BagError(
-                            f"/tf_static has no base_footprint -> {frame.frame_id} transform "
-                            "(the camera mount); record /tf_static with the bag")
-                    gp = GarbagePipeline(pipeline, mount[0], grid=grid)
-                gp.process(frame, pose_at=tf.map_pose)
-                try:
-                    p = tf.map_pose(frame.stamp_ns)
-                    traj.append((frame.stamp_ns, p.x, p.y, p.yaw))
-                except TransformLookupError:
-                    pass
-                frames += 1
-                if on_frame is not None:
-                    on_frame(frames)
+        waiting: list[Frame] = []   # frames newer than the newest pose (a tf2 MessageFilter)
+        newest_tf = -1
+
+        def ready(final: bool = False) -> list[Frame]:
+            nonlocal waiting
+            done = [f for f in waiting if final or f.stamp_ns <= newest_tf]
+            waiting = [f for f in waiting if not (final or f.stamp_ns <= newest_tf)]
+            return done
+
+        def frames_in_order() -> Iterator[Frame]:
+            nonlocal newest_tf
+            for kind, item in read_stream(reader, topics):
+                if kind == "tf":
+                    tf.add(*item)
+                    if not item[4]:     # every moving link is known up to its oldest newest
+                        newest_tf = min(b.newest_ns for b in tf.dynamic.values())
+                    yield from ready()
+                elif kind == "bad":
+                    bad[item.split(":", 1)[0]] += 1
+                    if bad.total() <= 3:
+                        log.warning("skipped a malformed message: %s", item)
+                elif kind == "frame":
+                    waiting.append(item)
+                    yield from ready()
+            yield from ready(final=True)
+
+        for frames, frame in enumerate(frames_in_order(), start=1):
+            if gp is None:
+                mount = [T for (p, c), T in tf.static.items()
+                         if p == "base_footprint" and c == frame.frame_id]
+                if not mount:
+                    raise BagError(
+                        f"/tf_static has no base_footprint -> {frame.frame_id} transform "
+                        "(the camera mount); record /tf_static with the bag")
+                gp = GarbagePipeline(pipeline, mount[0], grid=grid)
+            gp.process(frame, pose_at=tf.map_pose)
+            try:
+                p = tf.map_pose(frame.stamp_ns)
+                traj.append((frame.stamp_ns, p.x, p.y, p.yaw))
+            except TransformLookupError:
+                pass
+            if on_frame is not None:
+                on_frame(frames)
         if gp is None:
             raise BagError(f"no colour frame could be read from {topics.rgb}")
         return BagRun(gp, traj, {"rgb": topics.rgb, "depth": topics.depth,

@@ -305,7 +305,15 @@ def read_stream(reader: AnyReader, topics: BagTopics, max_depth_gap_ns: int = 30
     ``("tf", (stamp, parent, child, Transform, static))``, ``("info", CameraInfo)`` and
     ``("frame", Frame)`` (colour with the nearest depth, when within ``max_depth_gap_ns``).
     Undecodable messages are yielded as ``("bad", reason)`` and skipped."""
-    wanted = {topics.rgb, topics.depth, topics.info, "/tf", "/tf_static"}
+    # Static transforms hold at any time, but a recorder stamps a latched /tf_static when
+    # it arrives, which may be after the first images: read them first.
+    static = [c for c in reader.connections if c.topic == "/tf_static"]
+    for conn, _, raw in reader.messages(connections=static):
+        msg_s: Any = reader.deserialize(raw, conn.msgtype)
+        for tr in msg_s.transforms:
+            yield "tf", (_stamp_ns(tr.header), str(tr.header.frame_id), str(tr.child_frame_id),
+                         _T_of(tr), True)
+    wanted = {topics.rgb, topics.depth, topics.info, "/tf"}
     conns = [c for c in reader.connections if c.topic in wanted]
     depth_buf: list[tuple[int, np.ndarray]] = []
     pending: list[tuple[int, np.ndarray, str]] = []
@@ -330,10 +338,10 @@ def read_stream(reader: AnyReader, topics: BagTopics, max_depth_gap_ns: int = 30
     for conn, _, raw in reader.messages(connections=conns):
         try:
             msg: Any = reader.deserialize(raw, conn.msgtype)
-            if conn.topic in ("/tf", "/tf_static"):
+            if conn.topic == "/tf":
                 for tr in msg.transforms:
                     yield "tf", (_stamp_ns(tr.header), str(tr.header.frame_id),
-                                 str(tr.child_frame_id), _T_of(tr), conn.topic == "/tf_static")
+                                 str(tr.child_frame_id), _T_of(tr), False)
             elif conn.topic == topics.info:
                 if camera is None:
                     camera = msgconv.camera_info_from_msg(msg)

@@ -19,6 +19,7 @@ import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from floorsight.errors import InvalidParameterError
@@ -212,13 +213,13 @@ class Simulator:
         if geom is not None:
             ids = np.where(geom >= 0, self._geom_object[np.clip(geom, 0, None)], 0)
             ids = ids.astype(np.int32)
-        bgr = np.ascontiguousarray(rgb[..., ::-1])
+        bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
         if cam.rgb_noise > 0:
             noisy = bgr.astype(np.float32) + self._rng.normal(0, cam.rgb_noise, bgr.shape)
             bgr = np.clip(noisy, 0, 255).astype(np.uint8)
         if self.depth_noise and cam.depth_noise > 0:
-            sigma = cam.depth_noise * depth * depth
-            depth = depth + (self._rng.standard_normal(depth.shape) * sigma).astype(np.float32)
+            noise = self._rng.standard_normal(depth.shape, dtype=np.float32)
+            depth = depth + noise * (np.float32(cam.depth_noise) * depth * depth)
         depth[(depth < cam.depth_min) | (depth > cam.depth_max)] = np.nan
         return Frame(self.stamp_ns, CAMERA_FRAME, bgr, self.camera_info, depth), ids
 
