@@ -283,13 +283,6 @@ def find_topics(reader: AnyReader, rgb: str | None = None, depth: str | None = N
     return BagTopics(rgb, depth, info, listing)
 
 
-@dataclass(frozen=True)
-class BagFrame:
-    """A colour frame with its depth (nearest in time) from a bag."""
-
-    frame: Frame
-
-
 def _stamp_ns(header: Any) -> int:
     return int(header.stamp.sec) * 10**9 + int(header.stamp.nanosec)
 
