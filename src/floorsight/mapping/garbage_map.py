@@ -7,7 +7,7 @@ given its id (1, 2, 3 … in order of confirmation, never reused), when it has b
 things that move across the floor as the robot moves (lamp reflections on a glossy floor
 drift at about 0.9 m per metre the robot drives) are voted 'moving', over a sliding window of
 sightings, and never confirmed. Unconfirmed tracks not seen for
-``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged.
+``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged (older id, better-seen position).
 
 Example:
     >>> from floorsight.mapping.localise import Detection
@@ -51,7 +51,7 @@ class MapParams:
     window_travel_m: float = 0.06
     max_window_drift: float = 0.6
     stale_s: float = 3.0
-    merge_m: float = 0.08
+    merge_m: float = 0.15
     max_history: int = 200
 
 
@@ -212,10 +212,11 @@ class GarbageMap:
             for b in conf[i + 1:]:
                 if b.key in gone or math.hypot(a.x - b.x, a.y - b.y) > self.params.merge_m:
                     continue
-                n = a.sightings + b.sightings
-                a.x = (a.x * a.sightings + b.x * b.sightings) / n
-                a.y = (a.y * a.sightings + b.y * b.sightings) / n
-                a.sightings = n
+                # One item reported twice (often by its mirror image's track): keep the older
+                # id and the better-seen position, not an average of the two.
+                if b.sightings > a.sightings:
+                    a.x, a.y, a.cov = b.x, b.y, b.cov
+                a.sightings += b.sightings
                 a.kinds.update(b.kinds)
                 a.first_ns, a.last_ns = min(a.first_ns, b.first_ns), max(a.last_ns, b.last_ns)
                 gone.add(b.key)
