@@ -7,7 +7,8 @@ given its id (1, 2, 3 … in order of confirmation, never reused), when it has b
 things that move across the floor as the robot moves (lamp reflections on a glossy floor
 drift at about 0.9 m per metre the robot drives) are voted 'moving', over a sliding window of
 sightings, and never confirmed. Unconfirmed tracks not seen for
-``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged (older id, better-seen position).
+``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged (older id,
+better-seen position).
 
 Example:
     >>> from floorsight.mapping.localise import Detection
