@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from floorsight.errors import ConfigError
+from floorsight.io.config import read_yaml_mapping
 from floorsight.io.results import write_text_atomic
 from floorsight.types import CameraInfo
 
@@ -71,16 +72,9 @@ def load_camera_info(path: str | Path, frame_id: str = "camera_rgb_optical_frame
     Raises:
         ConfigError: naming the file and the key that is missing or malformed.
     """
-    p = Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text())
-    except OSError as err:
-        raise ConfigError(f"{p}: cannot read the camera info ({err.strerror})") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{p}: not valid YAML ({err})") from None
-    if not isinstance(doc, Mapping):
-        raise ConfigError(f"{p}: expected a camera_info mapping (image_width, camera_matrix …)")
-    src = str(p)
+    doc = read_yaml_mapping(path, "camera info",
+                            "a camera_info mapping (image_width, camera_matrix …)")
+    src = str(path)
     for key in ("image_width", "image_height"):
         if not isinstance(doc.get(key), int) or doc[key] < 2:
             raise ConfigError(f"{src}: key '{key}' must be a whole number of pixels >= 2")

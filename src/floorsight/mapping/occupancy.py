@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from floorsight.errors import ConfigError
+from floorsight.io.config import read_yaml_mapping
 
 FREE, OCCUPIED, UNKNOWN = 0, 100, -1
 
@@ -106,14 +107,7 @@ def load_map_server(yaml_path: str | Path) -> OccupancyGrid:
         ConfigError: naming the file and the key when something is missing or malformed.
     """
     y = Path(yaml_path)
-    try:
-        meta = yaml.safe_load(y.read_text())
-    except OSError as err:
-        raise ConfigError(f"{y}: cannot read the map file ({err.strerror})") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{y}: not valid YAML ({err})") from None
-    if not isinstance(meta, dict):
-        raise ConfigError(f"{y}: expected a mapping with image, resolution, origin")
+    meta = read_yaml_mapping(y, "map file", "a mapping with image, resolution, origin")
     for key in ("image", "resolution", "origin"):
         if key not in meta:
             raise ConfigError(f"{y}: key '{key}' is missing")

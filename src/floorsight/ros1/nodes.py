@@ -11,6 +11,7 @@ import math
 import threading
 import time
 from collections import Counter
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -28,6 +29,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from floorsight.control.behaviours import (
     ColourSearch,
     ColourSearchConfig,
+    Command,
     LineFollowConfig,
     LineFollower,
     line_setpoint,
@@ -164,12 +166,19 @@ def line_follower() -> None:
         finish_colour=_param("finish_color", base.finish_colour) or None,
         setpoint=float(_param("setpoint", _waffle_setpoint(base.band))))
     behaviour = LineFollower(cfg)
-    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
-    state = rospy.Publisher("~state", String, queue_size=1)
     odom: dict[str, Pose2D] = {}
-    counted = _Counted()
     rospy.Subscriber("/odom", OdometryMsg, lambda m: odom.update(p=_pose_of_odom(m)),
                      queue_size=1)
+    _drive_from_camera(lambda f: behaviour.step(f, odom.get("p")), lambda c: c.state)
+
+
+def _drive_from_camera(step: Callable[[Frame], Command],
+                       describe: Callable[[Command], str]) -> None:
+    """The transport of a camera behaviour: ``image`` in, ``/cmd_vel`` and ``~state`` out;
+    malformed images are counted and skipped."""
+    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    state = rospy.Publisher("~state", String, queue_size=1)
+    counted = _Counted()
 
     def on_image(msg: Image) -> None:
         try:
@@ -177,11 +186,11 @@ def line_follower() -> None:
         except FloorsightError as err:
             counted.bad_message("image", err)
             return
-        c = behaviour.step(frame, odom.get("p"))
+        c = step(frame)
         t = Twist()
         t.linear.x, t.angular.z = c.linear, c.angular
         pub.publish(t)
-        state.publish(String(data=c.state))
+        state.publish(String(data=describe(c)))
 
     rospy.Subscriber("image", Image, on_image, queue_size=1, buff_size=2**24)
     rospy.spin()
@@ -203,25 +212,9 @@ def colour_search() -> None:
     rospy.init_node("colour_search")
     colours = [c.strip() for c in str(_param("colours", "blue,turquoise,green,red")).split(",")]
     behaviour = ColourSearch(colours, ColourSearchConfig(wait_s=float(_param("wait", 2.0))))
-    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
-    state = rospy.Publisher("~state", String, queue_size=1)
-    counted = _Counted()
-
-    def on_image(msg: Image) -> None:
-        try:
-            frame = _frame_of(msg)
-        except FloorsightError as err:
-            counted.bad_message("image", err)
-            return
-        c = behaviour.step(frame)
-        t = Twist()
-        t.angular.z = c.angular
-        pub.publish(t)
-        faced = ",".join(s.colour for s in behaviour.faced)
-        state.publish(String(data=f"{c.state} faced={faced}"))
-
-    rospy.Subscriber("image", Image, on_image, queue_size=1, buff_size=2**24)
-    rospy.spin()
+    _drive_from_camera(
+        behaviour.step,
+        lambda c: f"{c.state} faced={','.join(s.colour for s in behaviour.faced)}")
 
 
 # -------------------------------------------------------------- garbage_detector ----
