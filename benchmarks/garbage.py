@@ -2,8 +2,8 @@
 and for the whole floor step (segmentation + localisation + fusion into the map), at four
 camera sizes, each as a ratio to the thesis segmentation in the same run.
 
-Target: the whole floor step costs no more than the thesis segmentation alone (ratio <= 1)
-at 848x480 and 1920x1080.
+Targets (performance issue): step ratio <= 2 at 424x240, <= 1 at 848x480, <= 0.7 at
+1280x720, <= 0.5 at 1920x1080.
 
 Run: .venv/bin/python benchmarks/garbage.py [--repeat N]
 """
@@ -24,6 +24,7 @@ from floorsight.types import Frame, Pose2D
 from floorsight.vision.garbage import segment_floor, segment_thesis
 
 SIZES = ((424, 240), (848, 480), (1280, 720), (1920, 1080))
+TARGETS = (2.0, 1.0, 0.7, 0.5)
 
 
 def frames_at(size: tuple[int, int], n: int) -> tuple[list[Frame], list[Pose2D], Transform]:
@@ -40,13 +41,16 @@ def frames_at(size: tuple[int, int], n: int) -> tuple[list[Frame], list[Pose2D],
 
 
 def per_frame_ms(fn: Callable[[int], object], frames: list, repeat: int) -> float:
-    """Mean ms per call of ``fn(i)`` over all frames, ``repeat`` times, after a warm-up."""
+    """ms per call of ``fn(i)`` over all frames: the fastest of ``repeat`` passes, after a
+    warm-up (the fastest pass is the least disturbed by other work on shared cores)."""
     fn(0)
-    t0 = time.perf_counter()
+    best = float("inf")
     for _ in range(repeat):
+        t0 = time.perf_counter()
         for i in range(len(frames)):
             fn(i)
-    return (time.perf_counter() - t0) / (repeat * len(frames)) * 1e3
+        best = min(best, (time.perf_counter() - t0) / len(frames))
+    return best * 1e3
 
 
 def measure(size: tuple[int, int], n: int, repeat: int) -> tuple[float, float, float]:
@@ -65,17 +69,18 @@ def measure(size: tuple[int, int], n: int, repeat: int) -> tuple[float, float, f
 def main() -> None:
     """Print the table."""
     ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--frames", type=int, default=8)
     args = ap.parse_args()
     cv2.setNumThreads(1)
-    print(f"single thread (cv2.setNumThreads(1)), {args.frames} aisle frames x {args.repeat}")
+    print(f"single thread (cv2.setNumThreads(1)), {args.frames} aisle frames, fastest of "
+          f"{args.repeat} passes")
     print(f"{'size':>10} {'thesis ms':>10} {'floor seg ms':>13} {'floor step ms':>14} "
           f"{'seg ratio':>10} {'step ratio':>11}")
-    for size in SIZES:
+    for size, target in zip(SIZES, TARGETS, strict=True):
         thesis, floor_seg, step = measure(size, args.frames, args.repeat)
         print(f"{size[0]:>5}x{size[1]:<4} {thesis:10.2f} {floor_seg:13.2f} {step:14.2f} "
-              f"{floor_seg / thesis:10.2f} {step / thesis:11.2f}")
+              f"{floor_seg / thesis:10.2f} {step / thesis:11.2f}  (target <= {target})")
 
 
 if __name__ == "__main__":

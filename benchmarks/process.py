@@ -1,6 +1,7 @@
 """``floorsight process`` speed: frames per second of the whole path (read + decode + the
 garbage pipeline) against reading and decoding the same bag alone, for ROS 1, ROS 2 sqlite
-and MCAP bags (raw images, decoded with numpy and OpenCV, no per-pixel Python); the speed-up of
+and MCAP bags (raw images) and a ROS 1 bag of JPEG / compressedDepth images (decoded with
+numpy and OpenCV's own decoders, no per-pixel Python); the speed-up of
 ``--workers 2`` over one process on four bags. Ratios in the same run.
 
 Target (performance issue): the whole path at >= 0.8x the frames/s of read + decode.
@@ -27,10 +28,13 @@ from floorsight.sim.simulator import Simulator
 
 
 def record(folder: Path, seconds: float, size: tuple[int, int]) -> dict[str, Path]:
-    """One aisle drive written as ROS 1, ROS 2 and MCAP bags at once."""
-    out = {"ros1": folder / "run.bag", "ros2": folder / "run_ros2", "mcap": folder / "run_mcap"}
+    """One aisle drive written as ROS 1, ROS 2 and MCAP bags at once, and as a ROS 1 bag of
+    compressed images (JPEG colour, PNG compressedDepth)."""
+    out = {"ros1": folder / "run.bag", "ros2": folder / "run_ros2", "mcap": folder / "run_mcap",
+           "ros1 jpeg": folder / "run_jpeg.bag"}
     with Simulator("supermarket_aisle", robot_profile("d435_floor", size), seed=0) as sim:
-        ws = {f: SimBagWriter(p, f, sim.camera_info, sim.T_base_camera, sim.robot.laser_xyz)
+        ws = {f: SimBagWriter(p, f.split()[0], sim.camera_info, sim.T_base_camera,
+                              sim.robot.laser_xyz, compressed=f.endswith("jpeg"))
               for f, p in out.items()}
 
         def write(step: object) -> None:
@@ -68,15 +72,18 @@ def main() -> None:
     """Print the tables."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--size", default="424x240", help="camera WxH")
     args = ap.parse_args()
     cv2.setNumThreads(1)
     with tempfile.TemporaryDirectory() as tmp:
-        bags = record(Path(tmp), args.seconds, (424, 240))
-        print(f"{'bag':>6} {'frames':>7} {'decode fps':>11} {'process fps':>12} {'ratio':>6}")
+        w, h = (int(v) for v in args.size.split("x"))
+        bags = record(Path(tmp), args.seconds, (w, h))
+        print(f"camera {w}x{h}, one thread")
+        print(f"{'bag':>9} {'frames':>7} {'decode fps':>11} {'process fps':>12} {'ratio':>6}")
         for fmt, bag in bags.items():
             n, td = decode_only(bag)
             m, tp = whole_path(bag)
-            print(f"{fmt:>6} {n:7d} {n / td:11.1f} {m / tp:12.1f} {(m / tp) / (n / td):6.2f}")
+            print(f"{fmt:>9} {n:7d} {n / td:11.1f} {m / tp:12.1f} {(m / tp) / (n / td):6.2f}")
         copies = []
         for i in range(4):
             p = Path(tmp) / f"copy{i}.bag"

@@ -39,8 +39,9 @@ def test_detect_with_depth_gives_3d_positions_of_true_items(capsys, aisle_files,
     assert dets and all(len(x["bbox"]) == 4 for x in dets)
     # Positions are in the base frame; the robot stands at (-1, 0) facing +x.
     true_base = np.array([[o.position[0] + 1.0, o.position[1]] for o in truth])
+    # the items standing up from the floor in depth (whichever cue marked most of them)
     errors = [np.min(np.linalg.norm(true_base - x["position"][:2], axis=1)) for x in dets
-              if x["position"] is not None and x["cue"] == "height"]
+              if x["position"] is not None and (x["height_m"] or 0) > 0.02]
     assert errors and max(errors) < 0.06
     assert (tmp_path / "o" / "f2_floor_region.png").exists()
     assert (tmp_path / "o" / "detections.png").exists()

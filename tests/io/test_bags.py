@@ -27,6 +27,8 @@ def recorded(tmp_path_factory):
     sim = Simulator("supermarket_aisle", robot_profile("d435_floor", (212, 120)), seed=0)
     writers = {f: SimBagWriter(d / name, f, sim.camera_info, sim.T_base_camera,
                                sim.robot.laser_xyz) for f, name in FORMATS.items()}
+    writers["jpeg"] = SimBagWriter(d / "run_jpeg.bag", "ros1", sim.camera_info,
+                                   sim.T_base_camera, sim.robot.laser_xyz, compressed=True)
 
     def record(step: SimStep) -> None:
         for w in writers.values():
@@ -58,6 +60,24 @@ def test_processing_a_bag_matches_the_live_run(recorded, fmt):
     assert len(got) == len(want) > 0
     for a, b in zip(got, want, strict=True):
         assert np.hypot(a.x - b.x, a.y - b.y) < 0.001       # depth stored as 32FC1, as live
+
+
+def test_a_compressed_recording_is_found_decoded_and_maps_the_same_items(recorded):
+    d, live = recorded
+    with BagSource([d / "run_jpeg.bag"]) as source:
+        run = run_garbage(source)
+        assert source.topic_names() == {"rgb": "/camera/rgb/image_raw/compressed",
+                                        "depth": "/camera/depth/image_raw/compressedDepth",
+                                        "info": "/camera/rgb/camera_info"}
+        assert not source.skipped and not source.bad_messages
+    assert run.main.frames == live.frames
+    got = run.main.positions()
+    want = live.positions()
+    # JPEG at quality 90 and millimetre depth: every live item, in place; the JPEG's
+    # block artefacts may confirm one more thing on this tiny (212x120) camera
+    assert len(want) > 0 and len(want) <= len(got) <= len(want) + 1
+    for x, y in want:
+        assert np.hypot(*(got - (x, y)).T).min() < 0.03
 
 
 def test_missing_topics_list_what_the_bag_has(recorded):

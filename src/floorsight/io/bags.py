@@ -100,13 +100,19 @@ class SimBagWriter:
     so that a recording killed midway is read up to the cut. ROS 2: a folder ``PATH`` with
     ``metadata.yaml`` and the ``.db3`` or ``.mcap`` file, as ``ros2 bag record`` makes.
 
+    ``compressed=True`` writes the camera as a real robot's recording usually holds it:
+    image_transport's ``…/image_raw/compressed`` (JPEG) and ``…/compressedDepth`` (PNG of
+    millimetres) instead of raw images.
+
     Raises:
         BagError: an unknown format, or ``path`` exists.
         OutputError: ``path`` cannot be created.
     """
 
     def __init__(self, path: str | Path, fmt: str, camera: CameraInfo,
-                 T_base_cam: Transform, laser_xyz: tuple[float, float, float]) -> None:
+                 T_base_cam: Transform, laser_xyz: tuple[float, float, float],
+                 compressed: bool = False) -> None:
+        self.compressed = compressed
         if fmt not in FORMATS:
             raise BagError(f"bag format {fmt!r}: allowed {', '.join(FORMATS)}")
         self.path = Path(path)
@@ -153,6 +159,11 @@ class SimBagWriter:
     def _image(self, stamp_ns: int, frame_id: str, fields: dict[str, Any]) -> Any:
         return self._T("sensor_msgs/msg/Image")(header=self._header(stamp_ns, frame_id),
                                                 **fields)
+
+    def _compressed(self, stamp_ns: int, frame_id: str, fields: dict[str, Any]) -> Any:
+        data = np.frombuffer(bytes(fields["data"]), np.uint8)
+        return self._T("sensor_msgs/msg/CompressedImage")(
+            header=self._header(stamp_ns, frame_id), format=fields["format"], data=data)
 
     def _camera_info(self, stamp_ns: int, frame_id: str) -> Any:
         f = msgconv.camera_info_fields(self.camera, ros2=not self.ros1)
@@ -239,12 +250,21 @@ class SimBagWriter:
                 ranges=scan.ranges.astype(np.float32), intensities=np.zeros(0, np.float32)))
         if frame is not None:
             fid = frame.camera_info.frame_id
-            self._write(RGB, "sensor_msgs/msg/Image", s,
-                        self._image(s, fid, msgconv.image_fields(frame.bgr, "bgr8")))
+            if self.compressed:
+                self._write(RGB + "/compressed", "sensor_msgs/msg/CompressedImage", s,
+                            self._compressed(s, fid, msgconv.compressed_fields(frame.bgr)))
+            else:
+                self._write(RGB, "sensor_msgs/msg/Image", s,
+                            self._image(s, fid, msgconv.image_fields(frame.bgr, "bgr8")))
             self._write(RGB_INFO, "sensor_msgs/msg/CameraInfo", s, self._camera_info(s, fid))
             if frame.depth is not None:
-                self._write(DEPTH, "sensor_msgs/msg/Image", s,
-                            self._image(s, fid, msgconv.depth_fields(frame.depth, "32FC1")))
+                if self.compressed:
+                    self._write(DEPTH + "/compressedDepth", "sensor_msgs/msg/CompressedImage",
+                                s, self._compressed(
+                                    s, fid, msgconv.compressed_depth_fields(frame.depth)))
+                else:
+                    self._write(DEPTH, "sensor_msgs/msg/Image", s, self._image(
+                        s, fid, msgconv.depth_fields(frame.depth, "32FC1")))
                 self._write(DEPTH_INFO, "sensor_msgs/msg/CameraInfo", s,
                             self._camera_info(s, fid))
         self._steps += 1

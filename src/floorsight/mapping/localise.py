@@ -165,11 +165,14 @@ def localise(
         if c.points_base is not None and depth is not None:
             p = c.points_base
             h = max(0.0, c.height_m or 0.0)
-            if h > params.standing_height:
-                # A standing item's own pixels, not its mirror image on a glossy floor (which
-                # lies on the floor plane, nearer to the camera).
-                p = p[p[:, 2] > params.flat_height]
-            base_xy = np.median(p[:, :2], axis=0)
+            if c.floor_xy is not None:
+                base_xy = np.array(c.floor_xy)
+            else:
+                if h > params.standing_height:
+                    # A standing item's own pixels, not its mirror image on a glossy floor
+                    # (which lies on the floor plane, nearer to the camera).
+                    p = p[p[:, 2] > params.flat_height]
+                base_xy = np.median(p[:, :2], axis=0)
             if h > params.near_face_height:
                 away = base_xy - T_base_cam.t[:2]
                 n = float(np.linalg.norm(away))

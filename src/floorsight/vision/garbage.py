@@ -54,6 +54,8 @@ class Candidate:
         height_m: how far it stands above the floor (95th percentile), or None.
         mean_bgr: mean colour.
         cue: what found it: ``bright``, ``dark``, ``colour``, ``height`` (or ``thesis``).
+        floor_xy: the median floor position (base frame) of the item's own points (for a
+            standing item, not its mirror image on a glossy floor), or None.
     """
 
     blob: Blob
@@ -63,6 +65,7 @@ class Candidate:
     length_m: float | None = None
     width_m: float | None = None
     height_m: float | None = None
+    floor_xy: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -271,9 +274,35 @@ def work_image(bgr: np.ndarray, camera: CameraInfo, depth: np.ndarray | None,
     if scale >= 1:
         return WorkImage(bgr, camera, depth, 1.0, 1.0)
     w, h = max(2, round(W * scale)), max(2, round(H * scale))
-    small = cv2.resize(bgr, (w, h), interpolation=cv2.INTER_AREA)
+    small = shrink(bgr, (w, h))
     d = None if depth is None else cv2.resize(depth, (w, h), interpolation=cv2.INTER_NEAREST)
     return WorkImage(small, _scaled_camera(camera, w / W, h / H), d, W / w, H / h)
+
+
+def shrink(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """The image shrunk to ``size`` (w, h): halved with area averaging while it is at least
+    twice as large (OpenCV's fast path), then bilinear for the last step of less than 2x.
+    Close to one area resize (0.5 grey levels apart on average at 1080p) at a sixth of its
+    cost at 1920x1080.
+
+    Args:
+        image: the image (any channels).
+        size: the target (width, height), each no larger than the image's.
+
+    Returns:
+        The shrunk image.
+
+    Example:
+        >>> shrink(np.zeros((1080, 1920, 3), np.uint8), (424, 238)).shape
+        (238, 424, 3)
+    """
+    w, h = size
+    while image.shape[1] >= 2 * w and image.shape[0] >= 2 * h:
+        image = cv2.resize(image, (image.shape[1] // 2, image.shape[0] // 2),
+                           interpolation=cv2.INTER_AREA)
+    if image.shape[:2] == (h, w):
+        return image
+    return cv2.resize(image, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 @dataclass(frozen=True)
@@ -281,16 +310,34 @@ class FloorGeometry:
     """Stage 2: where every work pixel is in the base frame, and which pixels are floor.
 
     Attributes:
-        points: H x W x 3 base-frame points (from depth, or the floor plane; NaN unknown).
-        height: their height above the floor (m).
+        rays: each pixel's ray direction in the base frame (H x W x 3, optical z = 1).
+        ray_len: how far along its ray each pixel is (the z-depth; NaN unknown).
+        height: the pixels' height above the floor (m).
         region: pixels on the floor within the working distance and below ``max_height``.
         camera_xyz: the camera's position in the base frame.
+        ray_hn: the rays' horizontal lengths (so ``ray_hn * ray_len`` is the range).
     """
 
-    points: np.ndarray
+    rays: np.ndarray
+    ray_len: np.ndarray
     height: np.ndarray
     region: np.ndarray
     camera_xyz: np.ndarray
+    ray_hn: np.ndarray
+
+    @property
+    def points(self) -> np.ndarray:
+        """H x W x 3 base-frame points of every pixel (NaN unknown)."""
+        return self.camera_xyz + self.rays * self.ray_len[..., None]
+
+    def horizontal_range_at(self, flat: np.ndarray) -> np.ndarray:
+        """Horizontal distance (m) from the camera of the pixels with these flat indices."""
+        return self.ray_hn.reshape(-1)[flat] * self.ray_len.reshape(-1)[flat]
+
+    def points_at(self, flat: np.ndarray) -> np.ndarray:
+        """N x 3 base-frame points of the pixels with these flat (row-major) indices."""
+        rays = self.rays.reshape(-1, 3)[flat]
+        return self.camera_xyz + rays * self.ray_len.reshape(-1)[flat][:, None]
 
 
 def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
@@ -298,26 +345,38 @@ def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
     """Stage 2: every pixel's 3-D point in the base frame (depth, or the pixel's ray on the
     floor plane for RGB only) and the floor region (near enough, low enough).
 
+    Per-pixel work is one channel at a time (height and horizontal range from the cached
+    rays); the 3-D points are made only for the pixels that need them
+    (:meth:`FloorGeometry.points_at`). For RGB only the whole geometry depends on the camera
+    and the mount alone, so it is cached.
+
     Args:
         work: the work image (stage 1).
         T_base_cam: the camera mount (optical frame -> base).
         params: ``max_height`` and ``max_distance`` bound the floor region.
 
     Returns:
-        The points, their heights, the floor region and the camera's position.
+        The rays and their lengths, the heights, the floor region and the camera's position.
     """
-    dirs = _pixel_dirs(work.camera, T_base_cam)
+    rays = _pixel_rays_base(work.camera, T_base_cam)
     t = T_base_cam.t.astype(np.float32)
-    if work.depth is not None:
-        ray_len = work.depth.astype(np.float32, copy=False)
-    else:
-        ray_len = floor_ray_scale(dirs[..., 2], float(t[2])).astype(np.float32)
-    pts = t + dirs * ray_len[..., None]
-    height = pts[..., 2]
-    dx, dy = pts[..., 0] - t[0], pts[..., 1] - t[1]
-    region = (height < params.max_height) & (height > -0.1)   # False for NaN
-    region &= dx * dx + dy * dy < params.max_distance ** 2
-    return FloorGeometry(pts, height, region, t)
+    if work.depth is None:
+        ray_len, height, region = _floor_plane_geometry(
+            rays, float(t[2]), params.max_height, params.max_distance)
+        return FloorGeometry(rays.dirs, ray_len, height, region, t, rays.hn)
+    ray_len = work.depth.astype(np.float32, copy=False)
+    height = t[2] + rays.dz * ray_len
+    region = _region(height, rays.hn2 * (ray_len * ray_len), params.max_height,
+                     params.max_distance)
+    return FloorGeometry(rays.dirs, ray_len, height, region, t, rays.hn)
+
+
+def _region(height: np.ndarray, range2: np.ndarray, max_height: float,
+            max_distance: float) -> np.ndarray:
+    """Floor pixels: low enough, not below the floor, near enough (False for NaN)."""
+    region: np.ndarray = (height < max_height) & (height > -0.1)
+    region &= range2 < np.float32(max_distance ** 2)
+    return region
 
 
 @dataclass(frozen=True)
@@ -337,6 +396,10 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
     """Stage 4: measure each connected component of ``mask`` on the floor (real length,
     width, height) and keep those of plausible litter size and shape.
 
+    The per-component statistics (valid points, farthest range, 95th-percentile height,
+    cue votes, mean colour) are computed for all components at once on the mask's pixels
+    sorted by component; only the size and shape checks of the survivors loop in Python.
+
     Args:
         mask: the candidate mask (uint8, work size).
         cues: the cue masks, to name what found each component.
@@ -348,42 +411,39 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
     """
     h, w = mask.shape
     W, H = full_size
-    pts, t = geo.points, geo.camera_xyz
+    t = geo.camera_xyz
     has_depth = work.depth is not None
     rejected = {"too_small": 0, "too_large": 0, "line": 0, "off_floor": 0,
                 "cut_by_distance": 0}
-    final = np.zeros((h, w), np.uint8)
     standing: list[tuple[float, float, float]] = []
     candidates: list[Candidate] = []
-    cam_h = float(t[2])
-    n, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    on = mask > 0
-    votes = {k: np.bincount(labels[v & on], minlength=n) for k, v in cues.items()}
-    for i in range(1, n):
-        if stats[i, cv2.CC_STAT_AREA] < params.min_pixels:
-            continue
-        x, y, bw, bh = (int(v) for v in stats[i, :4])
-        inside = labels[y : y + bh, x : x + bw] == i
-        p = pts[y : y + bh, x : x + bw][inside]
-        p = p[np.isfinite(p).all(axis=1)]
+    n, labels, stats, centroids = cv2.connectedComponentsWithStatsWithAlgorithm(
+        mask, 8, cv2.CV_32S, cv2.CCL_BBDT)   # the same components, ~2x faster than the default
+    px = _ComponentPixels(mask, labels, n, geo)
+    big = stats[:, cv2.CC_STAT_AREA] >= params.min_pixels
+    big[0] = False
+    limit = np.full(n, params.max_distance)
+    if has_depth:
+        # A flat blob this far may be the mirror image of an item beyond the working
+        # distance (mirrored at r * h / (h + z)); it is looked at again from nearer.
+        cam_h = float(t[2])
+        limit[px.h95 <= params.flat_height] *= cam_h / (cam_h + params.max_item_height)
+    keep = np.zeros(n, bool)
+    for i in np.flatnonzero(big).tolist():
+        p = px.points(i)
         if len(p) < 3:
             rejected["off_floor"] += 1
             continue
-        far = np.hypot(p[:, 0] - t[0], p[:, 1] - t[1])
-        h95 = float(np.percentile(p[:, 2], 95))
-        stands = h95 > params.standing_height
+        stands = px.h95[i] > params.standing_height
         body = p[p[:, 2] > params.flat_height] if stands else p  # not its mirror image
         if stands and len(body):
             standing.append(_sight_line(body, t[:2]))
-        limit = params.max_distance
-        if has_depth and h95 <= params.flat_height:
-            # A flat blob this far may be the mirror image of an item beyond the working
-            # distance (mirrored at r * h / (h + z)); it is looked at again from nearer.
-            limit *= cam_h / (cam_h + params.max_item_height)
-        if float(far.max()) > limit - params.edge_margin:
+        if px.far[i] > limit[i] - params.edge_margin:
             rejected["cut_by_distance"] += 1    # seen whole once the robot is nearer
             continue
-        length, width = _footprint(body if len(body) >= 3 else p)
+        if len(body) < 3:
+            body = p
+        length, width = _footprint(body)
         if length >= params.line_length and length >= params.line_aspect * max(width, 1e-3):
             rejected["line"] += 1
             continue
@@ -393,16 +453,107 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
         if length < params.min_size or length * width < params.min_area_m2:
             rejected["too_small"] += 1
             continue
-        cue = max(votes, key=lambda k: int(votes[k][i]))
-        final[y : y + bh, x : x + bw][inside] = 255
+        keep[i] = True
+        x, y, bw, bh = (int(v) for v in stats[i, :4])
+        inside = labels[y : y + bh, x : x + bw] == i
         blob = _component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]), centroids[i])
-        b_, g_, r_, _ = cv2.mean(work.bgr[y : y + bh, x : x + bw],
-                                 mask=inside.astype(np.uint8))
+        fx, fy = np.median(body[:, :2], axis=0)
         candidates.append(Candidate(
-            _rescale_blob(blob, W / w, H / h), (b_, g_, r_), cue, p.astype(np.float64),
-            length, width, h95 if has_depth else None,
+            _rescale_blob(blob, W / w, H / h), px.mean_bgr(work.bgr, i),
+            px.main_cue(cues, i), p.astype(np.float64), length, width,
+            float(px.h95[i]) if has_depth else None, (float(fx), float(fy)),
         ))
+    final = np.zeros((h, w), np.uint8)
+    for i in np.flatnonzero(keep).tolist():
+        final.reshape(-1)[px.pixels(i)] = 255
     return Components(candidates, final, rejected, standing)
+
+
+MAX_COMPONENT_POINTS = 1024
+"""A component's shape, footprint and line of sight are measured on at most this many of
+its points (an even sample): a 30 cm item seen from 1 m is ~2500 pixels at 424 px."""
+
+
+class _ComponentPixels:
+    """The mask pixels of every connected component, sorted by component (row-major within
+    one, as a boolean mask of its box would give them), with per-component statistics of
+    their base-frame points: only valid (finite) points count."""
+
+    def __init__(self, mask: np.ndarray, labels: np.ndarray, n: int, geo: FloorGeometry
+                 ) -> None:
+        flat = labels.reshape(-1)
+        xy = cv2.findNonZero(mask)          # row-major, like np.flatnonzero, 5x faster
+        xy = np.zeros((0, 2), np.int64) if xy is None else xy.reshape(-1, 2).astype(np.int64)
+        idx = xy[:, 1] * labels.shape[1] + xy[:, 0]
+        lab = flat[idx]
+        order = np.argsort(lab, kind="stable")
+        self.idx, self.lab = idx[order], lab[order]
+        self._all_start = np.searchsorted(self.lab, np.arange(n + 1))
+        z = geo.height.reshape(-1)[self.idx]
+        rng = geo.horizontal_range_at(self.idx)
+        ok = np.isfinite(z) & np.isfinite(rng)
+        self.valid, vlab, z, rng = self.idx[ok], self.lab[ok], z[ok], rng[ok]
+        self.start = np.searchsorted(vlab, np.arange(n + 1))
+        has = np.diff(self.start) > 0
+        # farthest horizontal range and 95th-percentile height per component
+        self.far = np.full(n, -np.inf)
+        if len(rng):
+            self.far[has] = np.maximum.reduceat(rng, self.start[:-1][has])
+        self.h95 = _group_percentile(z, vlab, self.start, 95.0)
+        self._geo = geo
+
+    def points(self, i: int, most: int = MAX_COMPONENT_POINTS) -> np.ndarray:
+        """Component ``i``'s valid base-frame points (N x 3, float32): all of them, or for a
+        large component an even sample of at most ``most`` (every k-th in image order)."""
+        s, e = int(self.start[i]), int(self.start[i + 1])
+        step = max(1, -(-(e - s) // most))
+        return self._geo.points_at(self.valid[s:e:step])
+
+    def pixels(self, i: int) -> np.ndarray:
+        """Component ``i``'s flat pixel indices."""
+        return self.idx[self._all_start[i] : self._all_start[i + 1]]
+
+    def main_cue(self, cues: dict[str, np.ndarray], i: int) -> str:
+        """The cue that marked most of component ``i``'s pixels (the first on a tie)."""
+        pix = self.pixels(i)
+        votes = {k: int(np.count_nonzero(v.reshape(-1)[pix])) for k, v in cues.items()}
+        return max(votes, key=lambda k: votes[k])
+
+    def mean_bgr(self, bgr: np.ndarray, i: int) -> tuple[float, float, float]:
+        """Component ``i``'s mean colour."""
+        b, g, r = bgr.reshape(-1, 3)[self.pixels(i)].mean(axis=0)
+        return float(b), float(g), float(r)
+
+
+def _group_percentile(values: np.ndarray, group: np.ndarray, start: np.ndarray, q: float,
+                      resolution: float = 1e-4) -> np.ndarray:
+    """``np.percentile(values[group == g], q)`` (linear interpolation) for every group g at
+    once, to ``resolution``: ``group`` is sorted and ``start`` its group boundaries; NaN
+    for an empty group. One integer sort of (group, value in steps of ``resolution``).
+
+    Example:
+        >>> v = np.array([3.0, 1.0, 2.0, 10.0]); g = np.array([0, 0, 0, 1])
+        >>> _group_percentile(v, g, np.array([0, 3, 4]), 50.0).tolist()
+        [2.0, 10.0]
+    """
+    n = len(start) - 1
+    out = np.full(n, np.nan)
+    count = np.diff(start)
+    has = count > 0
+    if not has.any():
+        return out
+    lo_v = float(values.min())
+    steps = np.rint((values.astype(np.float64) - lo_v) / resolution).astype(np.int64)
+    span = int(steps.max()) + 1
+    key = np.sort(group.astype(np.int64) * span + steps)
+    s = (key % span) * resolution + lo_v
+    pos = (count[has] - 1) * (q / 100.0)
+    lo = np.floor(pos).astype(np.int64)
+    hi = np.minimum(lo + 1, count[has] - 1)
+    base = start[:-1][has]
+    a, b = s[base + lo], s[base + hi]
+    out[has] = a + (b - a) * (pos - lo)
+    return out
 
 
 def segment_floor(
@@ -482,25 +633,56 @@ def _appearance_cues(small: np.ndarray, region: np.ndarray, params: FloorParams
                      ) -> dict[str, np.ndarray]:
     """Bright, dark and coloured pixels against the local floor, inside ``region``.
 
-    Brightness is grey level against the local floor (a median filter);
-    colour is the Lab (a, b) distance to the floor's median colour.
+    Brightness is grey level against the local floor (:func:`floor_background`); colour
+    is the Lab (a, b) distance to the floor's median colour, converted only for the region's
+    pixels bright enough to count (on a dark floor, a small share of the image).
     """
-    ycc = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)
     grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
-    bg = cv2.medianBlur(grey, _odd(params.background_px))
-    diff = grey.astype(np.int16) - bg.astype(np.int16)
-    floor_px = region & (np.abs(diff) < params.bright_contrast // 2)
-    sample = ycc[::3, ::3][floor_px[::3, ::3]]
-    cr0, cb0 = (np.median(sample[:, 1]), np.median(sample[:, 2])) if len(sample) > 20 \
+    bg = floor_background(grey, params.background_px)
+    diff = cv2.subtract(grey, bg, dtype=cv2.CV_16S)
+    floor_px = region[::3, ::3] & (np.abs(diff[::3, ::3]) < params.bright_contrast // 2)
+    sample = cv2.cvtColor(np.ascontiguousarray(small[::3, ::3]), cv2.COLOR_BGR2Lab)[floor_px]
+    a0, b0 = (np.median(sample[:, 1]), np.median(sample[:, 2])) if len(sample) > 20 \
         else (128.0, 128.0)
-    dcr = ycc[..., 1].astype(np.float32) - np.float32(cr0)
-    dcb = ycc[..., 2].astype(np.float32) - np.float32(cb0)
-    return {
-        "bright": diff > params.bright_contrast,
-        "dark": diff < -params.dark_contrast,
-        "colour": (dcr * dcr + dcb * dcb > params.colour_contrast ** 2)
-        & (small.max(axis=2) >= params.colour_min_value),
-    }
+    value = cv2.cvtColor(small, cv2.COLOR_BGR2HSV_FULL)[..., 2]    # max(B, G, R)
+    lit = np.flatnonzero((value >= params.colour_min_value) & region)
+    colour = np.zeros(region.shape, bool)
+    if len(lit):
+        lab = cv2.cvtColor(small.reshape(1, -1, 3)[:, lit], cv2.COLOR_BGR2Lab).reshape(-1, 3)
+        da = lab[:, 1].astype(np.float32) - np.float32(a0)
+        db = lab[:, 2].astype(np.float32) - np.float32(b0)
+        colour.reshape(-1)[lit[da * da + db * db > params.colour_contrast ** 2]] = True
+    return {"bright": diff > params.bright_contrast, "dark": diff < -params.dark_contrast,
+            "colour": colour}
+
+
+def floor_background(grey: np.ndarray, window: int) -> np.ndarray:
+    """The local floor level: the median grey level in a ``window``-pixel square around
+    each pixel, taken as a ~7 x 7 median on the image shrunk ``window / 7`` times (area
+    average) and brought back with bilinear interpolation. The floor's level changes
+    slowly, and a median keeps a lamp reflection or an item from pulling it up as a mean
+    would, at a quarter of a full-size median's cost (measured on the aisle: 1.2 grey
+    levels from the full 31 px median on average).
+
+    Args:
+        grey: the grey image (uint8).
+        window: the median window at full size, in pixels.
+
+    Returns:
+        The background (uint8, same size).
+
+    Example:
+        >>> g = np.full((64, 96), 40, np.uint8); g[30:34, 40:44] = 250   # a small bright item
+        >>> int(floor_background(g, 31)[32, 42])
+        40
+    """
+    h, w = grey.shape
+    k = max(1, min(round(window / 7), h // 7, w // 7))
+    if k == 1:
+        return cv2.medianBlur(grey, _odd(window))
+    small = cv2.resize(grey, (w // k, h // k), interpolation=cv2.INTER_AREA)
+    bg = cv2.medianBlur(small, max(3, _odd(window // k)))
+    return cv2.resize(bg, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def _clean(mask: np.ndarray) -> np.ndarray:
@@ -530,25 +712,58 @@ def _segment_appearance_only(bgr: np.ndarray, params: FloorParams, keep_steps: b
     return GarbageSegmentation(final, cands, steps, rejected)
 
 
+@dataclass(frozen=True, eq=False)
+class _Rays:
+    """Cached per camera and mount: the pixels' ray directions in the base frame (optical
+    z = 1), their z components and their squared horizontal lengths, each contiguous."""
+
+    dirs: np.ndarray
+    dz: np.ndarray
+    hn2: np.ndarray
+    hn: np.ndarray
+
+
 @lru_cache(maxsize=8)
-def _pixel_dirs_cached(key: tuple) -> np.ndarray:
+def _pixel_rays_cached(key: tuple) -> _Rays:
     K, w, h, R, D, model = key
     cam = CameraInfo(w, h, np.array(K).reshape(3, 3), np.array(D), distortion_model=model)
     v, u = np.mgrid[0:h, 0:w]
     rays = pixel_rays(cam, u.ravel(), v.ravel()) @ np.array(R).reshape(3, 3).T
-    out = rays.reshape(h, w, 3).astype(np.float32)
-    out.setflags(write=False)
-    return out
+    dirs = rays.reshape(h, w, 3).astype(np.float32)
+    dz = np.ascontiguousarray(dirs[..., 2])
+    hn2 = dirs[..., 0] * dirs[..., 0] + dirs[..., 1] * dirs[..., 1]
+    hn = np.sqrt(hn2)
+    for a in (dirs, dz, hn2, hn):
+        a.setflags(write=False)
+    return _Rays(dirs, dz, hn2, hn)
 
 
-def _pixel_dirs(cam: CameraInfo, T_base_cam: Transform) -> np.ndarray:
+def _pixel_rays_base(cam: CameraInfo, T_base_cam: Transform) -> _Rays:
     """Each pixel's ray direction in the base frame (lens distortion undone), scaled so that
     the optical z is 1 (so ``origin + dir * depth`` is the pixel's 3-D point); cached per
     camera and mount."""
     key = (tuple(cam.K.ravel().tolist()), cam.width, cam.height,
            tuple(T_base_cam.R.ravel().tolist()), tuple(cam.D.ravel().tolist()),
            cam.distortion_model)
-    return _pixel_dirs_cached(key)
+    return _pixel_rays_cached(key)
+
+
+def _pixel_dirs(cam: CameraInfo, T_base_cam: Transform) -> np.ndarray:
+    """Each pixel's ray direction in the base frame (H x W x 3, optical z = 1)."""
+    return _pixel_rays_base(cam, T_base_cam).dirs
+
+
+@lru_cache(maxsize=8)
+def _floor_plane_geometry(rays: _Rays, cam_z: float, max_height: float, max_distance: float
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """RGB only: (ray length, height, region) with every pixel on the floor plane; it depends
+    on the camera and its mount alone, so it is made once (read-only arrays)."""
+    ray_len = floor_ray_scale(rays.dz, cam_z).astype(np.float32)
+    height = np.float32(cam_z) + rays.dz * ray_len
+    region = _region(height, rays.hn2 * (ray_len * ray_len), max_height, max_distance)
+    for a in (ray_len, height, region):
+        a.setflags(write=False)
+    return ray_len, height, region
 
 
 def _component_blob(inside: np.ndarray, x: int, y: int, area: float,
@@ -583,8 +798,10 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
             and c.points_base is not None
         if is_flat and standing:
             assert c.points_base is not None
-            d = np.median(c.points_base[:, :2], axis=0) - camera_xy
-            r, b = float(np.hypot(*d)), float(np.arctan2(d[1], d[0]))
+            fxy = c.floor_xy if c.floor_xy is not None else \
+                np.median(c.points_base[:, :2], axis=0)
+            dx, dy = float(fxy[0] - camera_xy[0]), float(fxy[1] - camera_xy[1])
+            r, b = math.hypot(dx, dy), math.atan2(dy, dx)
             if any(lo - 0.02 <= b <= hi + 0.02 and r_s - 0.45 <= r < r_s + 0.02
                    for r_s, lo, hi in standing):
                 dropped += 1
