@@ -1,6 +1,5 @@
 """The floor pipeline's cheap stages against the plain computations they replace: the
-shrunk-median floor level, the two-step shrink, the per-component percentile and the
-vectorised component statistics."""
+shrunk-median floor level, the two-step shrink and the per-component statistics."""
 
 from __future__ import annotations
 
@@ -62,20 +61,6 @@ def test_shrink_is_close_to_one_area_resize(size):
     assert np.abs(fast - ref).mean() < 3.0
 
 
-def test_group_percentile_matches_numpy_per_group():
-    rng = np.random.default_rng(3)
-    group = np.sort(rng.integers(0, 30, 4000))
-    values = rng.normal(0.05, 0.04, 4000).astype(np.float32)
-    start = np.searchsorted(group, np.arange(31))
-    got = fg._group_percentile(values, group, start, 95.0)
-    for g in range(30):
-        v = values[group == g]
-        if len(v):
-            assert got[g] == pytest.approx(float(np.percentile(v, 95)), abs=1e-4)
-        else:
-            assert np.isnan(got[g])
-
-
 def test_component_statistics_match_a_per_component_loop():
     bgr, cam, T, depth = _floor_scene()
     p = fg.FloorParams()
@@ -88,7 +73,9 @@ def test_component_statistics_match_a_per_component_loop():
     for i in range(1, n):
         p_i = pts[labels == i]
         p_i = p_i[np.isfinite(p_i).all(axis=1)]
-        assert px.h95[i] == pytest.approx(float(np.percentile(p_i[:, 2], 95)), abs=2e-4)
+        for q in (95.0, 50.0, 0.0, 100.0):
+            assert px.height_percentile(i, q) == pytest.approx(
+                float(np.percentile(p_i[:, 2], q)), abs=1e-6)
         far = np.hypot(p_i[:, 0] - geo.camera_xyz[0], p_i[:, 1] - geo.camera_xyz[1]).max()
         assert px.far[i] == pytest.approx(float(far), abs=1e-5)
         assert np.allclose(px.points(i, most=10 ** 6), p_i, atol=1e-5)

@@ -422,23 +422,24 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
     px = _ComponentPixels(mask, labels, n, geo)
     big = stats[:, cv2.CC_STAT_AREA] >= params.min_pixels
     big[0] = False
-    limit = np.full(n, params.max_distance)
-    if has_depth:
-        # A flat blob this far may be the mirror image of an item beyond the working
-        # distance (mirrored at r * h / (h + z)); it is looked at again from nearer.
-        cam_h = float(t[2])
-        limit[px.h95 <= params.flat_height] *= cam_h / (cam_h + params.max_item_height)
+    cam_h = float(t[2])
     keep = np.zeros(n, bool)
     for i in np.flatnonzero(big).tolist():
         p = px.points(i)
         if len(p) < 3:
             rejected["off_floor"] += 1
             continue
-        stands = px.h95[i] > params.standing_height
+        h95 = px.height_percentile(i, 95.0)
+        stands = h95 > params.standing_height
         body = p[p[:, 2] > params.flat_height] if stands else p  # not its mirror image
         if stands and len(body):
             standing.append(_sight_line(body, t[:2]))
-        if px.far[i] > limit[i] - params.edge_margin:
+        limit = params.max_distance
+        if has_depth and h95 <= params.flat_height:
+            # A flat blob this far may be the mirror image of an item beyond the working
+            # distance (mirrored at r * h / (h + z)); it is looked at again from nearer.
+            limit *= cam_h / (cam_h + params.max_item_height)
+        if px.far[i] > limit - params.edge_margin:
             rejected["cut_by_distance"] += 1    # seen whole once the robot is nearer
             continue
         if len(body) < 3:
@@ -457,11 +458,11 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
         x, y, bw, bh = (int(v) for v in stats[i, :4])
         inside = labels[y : y + bh, x : x + bw] == i
         blob = _component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]), centroids[i])
-        fx, fy = np.median(body[:, :2], axis=0)
+        fx, fy = _median(body[:, 0]), _median(body[:, 1])
         candidates.append(Candidate(
             _rescale_blob(blob, W / w, H / h), px.mean_bgr(work.bgr, i),
             px.main_cue(cues, i), p.astype(np.float64), length, width,
-            float(px.h95[i]) if has_depth else None, (float(fx), float(fy)),
+            h95 if has_depth else None, (float(fx), float(fy)),
         ))
     final = np.zeros((h, w), np.uint8)
     for i in np.flatnonzero(keep).tolist():
@@ -499,7 +500,7 @@ class _ComponentPixels:
         self.far = np.full(n, -np.inf)
         if len(rng):
             self.far[has] = np.maximum.reduceat(rng, self.start[:-1][has])
-        self.h95 = _group_percentile(z, vlab, self.start, 95.0)
+        self.z = z
         self._geo = geo
 
     def points(self, i: int, most: int = MAX_COMPONENT_POINTS) -> np.ndarray:
@@ -508,6 +509,16 @@ class _ComponentPixels:
         s, e = int(self.start[i]), int(self.start[i + 1])
         step = max(1, -(-(e - s) // most))
         return self._geo.points_at(self.valid[s:e:step])
+
+    def height_percentile(self, i: int, q: float) -> float:
+        """``np.percentile`` (linear) of component ``i``'s valid heights, by one partition."""
+        z = self.z[self.start[i] : self.start[i + 1]]
+        pos = (len(z) - 1) * q / 100.0
+        lo = math.floor(pos)
+        hi = min(lo + 1, len(z) - 1)
+        part = np.partition(z, (lo, hi))
+        a, b = float(part[lo]), float(part[hi])
+        return a + (b - a) * (pos - lo)
 
     def pixels(self, i: int) -> np.ndarray:
         """Component ``i``'s flat pixel indices."""
@@ -523,37 +534,6 @@ class _ComponentPixels:
         """Component ``i``'s mean colour."""
         b, g, r = bgr.reshape(-1, 3)[self.pixels(i)].mean(axis=0)
         return float(b), float(g), float(r)
-
-
-def _group_percentile(values: np.ndarray, group: np.ndarray, start: np.ndarray, q: float,
-                      resolution: float = 1e-4) -> np.ndarray:
-    """``np.percentile(values[group == g], q)`` (linear interpolation) for every group g at
-    once, to ``resolution``: ``group`` is sorted and ``start`` its group boundaries; NaN
-    for an empty group. One integer sort of (group, value in steps of ``resolution``).
-
-    Example:
-        >>> v = np.array([3.0, 1.0, 2.0, 10.0]); g = np.array([0, 0, 0, 1])
-        >>> _group_percentile(v, g, np.array([0, 3, 4]), 50.0).tolist()
-        [2.0, 10.0]
-    """
-    n = len(start) - 1
-    out = np.full(n, np.nan)
-    count = np.diff(start)
-    has = count > 0
-    if not has.any():
-        return out
-    lo_v = float(values.min())
-    steps = np.rint((values.astype(np.float64) - lo_v) / resolution).astype(np.int64)
-    span = int(steps.max()) + 1
-    key = np.sort(group.astype(np.int64) * span + steps)
-    s = (key % span) * resolution + lo_v
-    pos = (count[has] - 1) * (q / 100.0)
-    lo = np.floor(pos).astype(np.int64)
-    hi = np.minimum(lo + 1, count[has] - 1)
-    base = start[:-1][has]
-    a, b = s[base + lo], s[base + hi]
-    out[has] = a + (b - a) * (pos - lo)
-    return out
 
 
 def segment_floor(
@@ -808,6 +788,15 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
                 continue
         keep.append(c)
     return keep, dropped
+
+
+def _median(v: np.ndarray) -> float:
+    """``np.median`` of a 1-D array by one partition (np.median's overhead is ~10x that on
+    the few hundred values of an item)."""
+    n = len(v)
+    k = n // 2
+    part = np.partition(v, (k - 1, k) if n % 2 == 0 and n > 1 else k)
+    return float(part[k]) if n % 2 else float((part[k - 1] + part[k]) / 2)
 
 
 def _odd(n: int) -> int:
