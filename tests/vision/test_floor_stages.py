@@ -91,3 +91,17 @@ def test_the_scene_segments_into_its_items():
         assert any(abs(x - u) <= 4 and abs(y - v) <= 8 for x, y, _ in found), (u, v, found)
     standing = [c for c in seg.candidates if (c.height_m or 0) > 0.02]
     assert len(standing) == 1 and standing[0].floor_xy is not None
+
+
+def test_flat_nonzero_and_median_match_numpy():
+    rng = np.random.default_rng(5)
+    for shape in ((37, 53), (1, 9), (4, 4)):
+        m = rng.random(shape) > 0.6
+        assert np.array_equal(fg._flat_nonzero(m), np.flatnonzero(m))
+        assert np.array_equal(fg._flat_nonzero(m.astype(np.uint8) * 255), np.flatnonzero(m))
+    assert len(fg._flat_nonzero(np.zeros((3, 4), bool))) == 0
+    for n in (1, 2, 3, 10, 11):
+        v = rng.integers(0, 256, n).astype(np.uint8)       # no uint8 overflow
+        assert fg._median(v) == pytest.approx(float(np.median(v)))
+        f = rng.normal(size=n).astype(np.float32)
+        assert fg._median(f) == pytest.approx(float(np.median(f)), abs=1e-6)

@@ -483,9 +483,7 @@ class _ComponentPixels:
     def __init__(self, mask: np.ndarray, labels: np.ndarray, n: int, geo: FloorGeometry
                  ) -> None:
         flat = labels.reshape(-1)
-        xy = cv2.findNonZero(mask)          # row-major, like np.flatnonzero, 5x faster
-        xy = np.zeros((0, 2), np.int64) if xy is None else xy.reshape(-1, 2).astype(np.int64)
-        idx = xy[:, 1] * labels.shape[1] + xy[:, 0]
+        idx = _flat_nonzero(mask)
         lab = flat[idx]
         order = np.argsort(lab, kind="stable")
         self.idx, self.lab = idx[order], lab[order]
@@ -620,12 +618,13 @@ def _appearance_cues(small: np.ndarray, region: np.ndarray, params: FloorParams
     grey = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
     bg = floor_background(grey, params.background_px)
     diff = cv2.subtract(grey, bg, dtype=cv2.CV_16S)
-    floor_px = region[::3, ::3] & (np.abs(diff[::3, ::3]) < params.bright_contrast // 2)
-    sample = cv2.cvtColor(np.ascontiguousarray(small[::3, ::3]), cv2.COLOR_BGR2Lab)[floor_px]
-    a0, b0 = (np.median(sample[:, 1]), np.median(sample[:, 2])) if len(sample) > 20 \
+    # the floor's colour: the median over a sparse grid of its pixels (one in 36)
+    floor_px = region[::6, ::6] & (np.abs(diff[::6, ::6]) < params.bright_contrast // 2)
+    sample = cv2.cvtColor(np.ascontiguousarray(small[::6, ::6]), cv2.COLOR_BGR2Lab)[floor_px]
+    a0, b0 = (_median(sample[:, 1]), _median(sample[:, 2])) if len(sample) > 20 \
         else (128.0, 128.0)
     value = cv2.cvtColor(small, cv2.COLOR_BGR2HSV_FULL)[..., 2]    # max(B, G, R)
-    lit = np.flatnonzero((value >= params.colour_min_value) & region)
+    lit = _flat_nonzero((value >= params.colour_min_value) & region)
     colour = np.zeros(region.shape, bool)
     if len(lit):
         lab = cv2.cvtColor(small.reshape(1, -1, 3)[:, lit], cv2.COLOR_BGR2Lab).reshape(-1, 3)
@@ -790,13 +789,22 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
     return keep, dropped
 
 
+def _flat_nonzero(mask: np.ndarray) -> np.ndarray:
+    """``np.flatnonzero`` of a 2-D bool or uint8 mask, by OpenCV (row-major, ~5x faster)."""
+    xy = cv2.findNonZero(mask.view(np.uint8))
+    if xy is None:
+        return np.zeros(0, np.int64)
+    xy = xy.reshape(-1, 2).astype(np.int64)
+    return xy[:, 1] * mask.shape[1] + xy[:, 0]
+
+
 def _median(v: np.ndarray) -> float:
     """``np.median`` of a 1-D array by one partition (np.median's overhead is ~10x that on
     the few hundred values of an item)."""
     n = len(v)
     k = n // 2
     part = np.partition(v, (k - 1, k) if n % 2 == 0 and n > 1 else k)
-    return float(part[k]) if n % 2 else float((part[k - 1] + part[k]) / 2)
+    return float(part[k]) if n % 2 else (float(part[k - 1]) + float(part[k])) / 2
 
 
 def _odd(n: int) -> int:
