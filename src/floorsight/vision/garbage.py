@@ -460,7 +460,7 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
         blob = _component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]), centroids[i])
         fx, fy = _median(body[:, 0]), _median(body[:, 1])
         candidates.append(Candidate(
-            _rescale_blob(blob, W / w, H / h), px.mean_bgr(work.bgr, i),
+            _rescale_blob(blob, W / w, H / h), _mean_in(work.bgr[y : y + bh, x : x + bw], inside),
             px.main_cue(cues, i), p.astype(np.float64), length, width,
             h95 if has_depth else None, (float(fx), float(fy)),
         ))
@@ -527,11 +527,6 @@ class _ComponentPixels:
         pix = self.pixels(i)
         votes = {k: int(np.count_nonzero(v.reshape(-1)[pix])) for k, v in cues.items()}
         return max(votes, key=lambda k: votes[k])
-
-    def mean_bgr(self, bgr: np.ndarray, i: int) -> tuple[float, float, float]:
-        """Component ``i``'s mean colour."""
-        b, g, r = bgr.reshape(-1, 3)[self.pixels(i)].mean(axis=0)
-        return float(b), float(g), float(r)
 
 
 def segment_floor(
@@ -787,6 +782,12 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
                 continue
         keep.append(c)
     return keep, dropped
+
+
+def _mean_in(bgr: np.ndarray, inside: np.ndarray) -> tuple[float, float, float]:
+    """Mean colour of the pixels of ``bgr`` where the bool mask ``inside`` is set."""
+    b, g, r, _ = cv2.mean(bgr, mask=inside.view(np.uint8))
+    return float(b), float(g), float(r)
 
 
 def _flat_nonzero(mask: np.ndarray) -> np.ndarray:
