@@ -142,10 +142,15 @@ class GarbageMap:
             used_d.add(i)
             used_t.add(j)
             self._absorb(self._tracks[j], dets[i])
+        seen = {self._tracks[j].key for j in used_t}
         for i, d in enumerate(dets):
             if i not in used_d:
-                self._tracks.append(self._new_track(d))
-        newly = [t for t in self._tracks if not t.confirmed and self._confirmable(t)]
+                t = self._new_track(d)
+                self._tracks.append(t)
+                seen.add(t.key)
+        # a track not seen in this frame has the history it had: no new verdict
+        newly = [t for t in self._tracks
+                 if not t.confirmed and t.key in seen and self._confirmable(t)]
         for t in newly:
             t.confirmed = True
             t.id = self._next_id
@@ -164,9 +169,9 @@ class GarbageMap:
 
     def _absorb(self, t: GarbageItem, d: Detection) -> None:
         # Inverse-covariance weighted fusion (a static Kalman update).
-        info_t = np.linalg.inv(t.cov + np.eye(2) * 1e-9)
-        info_d = np.linalg.inv(d.cov + np.eye(2) * 1e-9)
-        cov = np.linalg.inv(info_t + info_d)
+        info_t = _inv2(t.cov + np.eye(2) * 1e-9)
+        info_d = _inv2(d.cov + np.eye(2) * 1e-9)
+        cov = _inv2(info_t + info_d)
         mean = cov @ (info_t @ [t.x, t.y] + info_d @ [d.x, d.y])
         t.x, t.y, t.cov = float(mean[0]), float(mean[1]), cov
         t.sightings += 1
@@ -308,6 +313,21 @@ class GarbageMap:
                         t.last_ns])
         return buf.getvalue()
 
+
+
+def _inv2(m: np.ndarray) -> np.ndarray:
+    """The inverse of a 2 x 2 matrix in closed form (np.linalg.inv costs ~10x more on one
+    this small).
+
+    Example:
+        >>> _inv2(np.array([[2.0, 1.0], [1.0, 1.0]])).tolist()
+        [[1.0, -1.0], [-1.0, 2.0]]
+    """
+    a, b, c, d = float(m[0, 0]), float(m[0, 1]), float(m[1, 0]), float(m[1, 1])
+    det = a * d - b * c
+    if det == 0.0 or not math.isfinite(det):
+        return np.linalg.inv(m)          # raises LinAlgError as before
+    return np.array([[d / det, -b / det], [-c / det, a / det]])
 
 
 def _drift_ratio(pos: np.ndarray, view: np.ndarray) -> float:
