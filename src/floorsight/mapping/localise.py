@@ -183,7 +183,8 @@ def localise(
             base_pt = T_base_cam.apply(deproject(camera, b.cx, b.cy, z))
             base_pt[2] = 0.0
         else:
-            fp = floor_points(camera, T_base_cam, np.array([b.cx]), np.array([b.cy]))[0]
+            fp = floor_points(camera, T_base_cam, np.array([b.cx]), np.array([b.cy]))[0] \
+                if c.position_base is None else np.array([*c.position_base, 0.0])
             if not np.isfinite(fp).all():
                 continue
             base_pt = fp

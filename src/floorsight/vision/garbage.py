@@ -38,6 +38,8 @@ from floorsight.vision.blobs import Blob, find_blobs
 from floorsight.vision.crop import CropBox
 from floorsight.vision.floor_region import FloorRegionParams
 from floorsight.vision.morphology import kernel
+from floorsight.vision import rgb_only
+from floorsight.vision.rgb_only import RgbOnlyParams
 from floorsight.vision.validate import require_bgr
 
 PIPELINES = ("floor", "thesis")
@@ -54,6 +56,8 @@ class Candidate:
         height_m: how far it stands above the floor (95th percentile), or None.
         mean_bgr: mean colour.
         cue: what found it: ``bright``, ``dark``, ``colour``, ``height`` (or ``thesis``).
+        position_base: (x, y) on the floor in the base frame where the pipeline placed the
+            item without depth (:mod:`floorsight.vision.rgb_only`), or None.
     """
 
     blob: Blob
@@ -63,6 +67,7 @@ class Candidate:
     length_m: float | None = None
     width_m: float | None = None
     height_m: float | None = None
+    position_base: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -189,6 +194,8 @@ class FloorParams:
         near_face_height: an item taller than this is seen by its near face, so its
             position is moved back by half its height (at most ``near_face_max_shift``).
         photo: the photo-alone search (no camera model): the floor from the picture.
+        rgb_only: how blobs are told flat or standing and measured without depth
+            (:class:`floorsight.vision.rgb_only.RgbOnlyParams`).
     """
 
     work_width: int = 424
@@ -233,6 +240,7 @@ class FloorParams:
         if self.min_size > self.max_size:
             raise ValueError(f"min_size {self.min_size} > max_size {self.max_size}")
     photo: FloorRegionParams = field(default_factory=FloorRegionParams)
+    rgb_only: RgbOnlyParams = field(default_factory=RgbOnlyParams)
 
 
 @dataclass(frozen=True)
@@ -285,12 +293,14 @@ class FloorGeometry:
         height: their height above the floor (m).
         region: pixels on the floor within the working distance and below ``max_height``.
         camera_xyz: the camera's position in the base frame.
+        dirs: every pixel's ray direction in the base frame (optical z = 1).
     """
 
     points: np.ndarray
     height: np.ndarray
     region: np.ndarray
     camera_xyz: np.ndarray
+    dirs: np.ndarray | None = None
 
 
 def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
@@ -317,7 +327,7 @@ def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
     dx, dy = pts[..., 0] - t[0], pts[..., 1] - t[1]
     region = (height < params.max_height) & (height > -0.1)   # False for NaN
     region &= dx * dx + dy * dy < params.max_distance ** 2
-    return FloorGeometry(pts, height, region, t)
+    return FloorGeometry(pts, height, region, t, dirs)
 
 
 @dataclass(frozen=True)
@@ -364,6 +374,25 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
             continue
         x, y, bw, bh = (int(v) for v in stats[i, :4])
         inside = labels[y : y + bh, x : x + bw] == i
+        if not has_depth and geo.dirs is not None:   # RGB only: flat or standing, by shape
+            got = rgb_only.measure_component(inside, x, y, pts, geo.dirs, geo.region, t,
+                                             float(work.camera.K[0, 0]), params,
+                                             work.bgr)
+            if isinstance(got, str):
+                rejected[got] += 1
+                continue
+            if got.sight_line is not None:
+                standing.append(got.sight_line)
+            final[y : y + bh, x : x + bw][inside] = 255
+            b_, g_, r_, _ = cv2.mean(work.bgr[y : y + bh, x : x + bw],
+                                     mask=inside.astype(np.uint8))
+            candidates.append(Candidate(
+                _rescale_blob(_component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]),
+                                              centroids[i]), W / w, H / h),
+                (b_, g_, r_), max(votes, key=lambda k: int(votes[k][i])), got.points,
+                got.length_m, got.width_m, got.height_m,
+                (float(got.position[0]), float(got.position[1]))))
+            continue
         p = pts[y : y + bh, x : x + bw][inside]
         p = p[np.isfinite(p).all(axis=1)]
         if len(p) < 3:

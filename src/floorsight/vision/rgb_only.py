@@ -1,0 +1,484 @@
+"""Measuring floor-pipeline blobs without depth (an RGB-only camera such as the Waffle Pi's).
+
+Without depth every pixel is placed where its ray meets the floor plane. That is right for
+things lying flat, but a *standing* item (a can, a bottle, a crumpled ball) is not on the
+floor: its upper pixels meet the floor far behind it (or never, above the horizon), so its
+floor-plane footprint is long and thin along the line of sight and reaches past the working
+distance. This module tells the two apart from the blob's shape in the image and measures
+each the right way:
+
+- **Reach region**: a pixel is searched if its ray is at most ``max_item_height`` above the
+  floor at the working distance, so a standing item within reach is seen whole, not cut by
+  the floor's working-distance row (:func:`reach_region`).
+- **Contact**: the blob's lowest pixel in each column is where it meets the floor; the
+  nearest of those (a low percentile, at the pixels' bottom edge) is its *contact range*.
+- **Flat or standing**: a flat mark lying along the line of sight (a painted lane line)
+  narrows in the image towards the vanishing point, its pixel width falls as 1 / range; an
+  upright item keeps its pixel width up its rows. A blob is measured as standing when its
+  floor-plane footprint stretches along the line of sight (or leaves the floor) and its
+  pixel width does not fall with range like a flat mark's.
+- **Standing size and position**: width across the line of sight and height on a vertical
+  plane at the contact range; position is the contact point moved back by half the item's
+  smaller side (a camera sees an item's near face). **Flat**: the floor-plane footprint.
+
+The functions are pure (numpy arrays in, measurements out); :func:`floorsight.vision.garbage.
+measure_components` calls :func:`measure_component` for every blob when there is no depth.
+
+Example:
+    >>> import numpy as np
+    >>> from floorsight.types import CameraInfo
+    >>> from floorsight.geometry.transform import R_LINK_OPTICAL, Transform
+    >>> cam = CameraInfo.from_fov(200, 150, np.deg2rad(60))
+    >>> mount = Transform(R_LINK_OPTICAL, np.array([0.0, 0.0, 0.1]))  # level, 10 cm high
+    >>> dirs, points = floor_rays(cam, mount)
+    >>> region = reach_region(dirs, 0.1, 2.8, 0.15)
+    >>> bool(region[74, 100]), bool(region[72, 100]), bool(region[60, 100])
+    (True, True, False)
+    >>> box = standing_box_mask(cam, mount, (1.0, 0.0), 0.06, 0.10)   # a can at 1 m
+    >>> m = measure_component(box, 0, 0, points, dirs, region, mount.t, cam.K[0, 0],
+    ...                       FloorLimits())
+    >>> m.standing, round(float(m.position[0]), 2), round(m.height_m, 2)
+    (True, 1.0, 0.11)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from floorsight.geometry.camera import floor_ray_scale, pixel_rays, project
+from floorsight.geometry.transform import Transform
+from floorsight.types import CameraInfo
+
+DEBUG = False
+__all__ = [
+    "FloorLimits",
+    "RgbMeasurement",
+    "RgbOnlyParams",
+    "floor_rays",
+    "measure_component",
+    "reach_region",
+    "standing_box_mask",
+]
+
+
+@dataclass(frozen=True)
+class RgbOnlyParams:
+    """Thresholds of the RGB-only measurement (see the module docstring).
+
+    Attributes:
+        compact_ratio: a blob whose floor-plane far / near range stays below this, and
+            whose footprint is not stretched along the line of sight, lies flat.
+        stretch: a footprint this many times longer along the line of sight than across it
+            is stretched (a standing item's, or a line's).
+        flat_slope: the log-log slope of pixel width against floor range: -1 for a flat
+            mark of constant width, 0 for an upright item; a blob with a slope below this
+            lies flat.
+        contact_percentile: the contact range is this percentile of the ranges of the
+            columns' lowest pixels (robust to a ragged bottom edge).
+        top_touch: a standing blob whose top touches the upper edge of the region (or of
+            the image) over this share of its columns is cut there: its height is a lower
+            bound (and not tested against the smallest size).
+        mirror_ratio: rows below a blob's split that look like the rows above, flipped
+            and dimmer than this share of them, are a standing item's mirror image on the
+            glossy floor (:func:`without_mirror_image`).
+        mirror_fit: how closely they must look like them (the unexplained share of their
+            squared brightness).
+    """
+
+    compact_ratio: float = 1.4
+    stretch: float = 2.0
+    flat_slope: float = -0.6
+    contact_percentile: float = 25.0
+    top_touch: float = 0.3
+    mirror_ratio: float = 0.75
+    mirror_fit: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name in ("compact_ratio", "stretch"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 1.0):
+                raise ValueError(f"{name} = {v}: must be a finite number >= 1")
+        if not (math.isfinite(self.flat_slope) and -2.0 <= self.flat_slope <= 0.0):
+            raise ValueError(f"flat_slope = {self.flat_slope}: allowed -2 to 0")
+        if not (math.isfinite(self.contact_percentile) and 0 <= self.contact_percentile <= 100):
+            raise ValueError(f"contact_percentile = {self.contact_percentile}: allowed 0-100")
+        if not (math.isfinite(self.top_touch) and 0 < self.top_touch <= 1):
+            raise ValueError(f"top_touch = {self.top_touch}: allowed (0, 1]")
+        if not (math.isfinite(self.mirror_ratio) and 0 <= self.mirror_ratio <= 1):
+            raise ValueError(f"mirror_ratio = {self.mirror_ratio}: allowed 0-1")
+        if not (math.isfinite(self.mirror_fit) and 0 <= self.mirror_fit <= 1):
+            raise ValueError(f"mirror_fit = {self.mirror_fit}: allowed 0-1")
+
+
+class FloorLimitsLike(Protocol):
+    """The floor pipeline's size and reach limits (``FloorParams`` has them all)."""
+
+    @property
+    def max_distance(self) -> float: ...
+    @property
+    def edge_margin(self) -> float: ...
+    @property
+    def min_size(self) -> float: ...
+    @property
+    def max_size(self) -> float: ...
+    @property
+    def min_area_m2(self) -> float: ...
+    @property
+    def line_aspect(self) -> float: ...
+    @property
+    def line_length(self) -> float: ...
+    @property
+    def near_face_max_shift(self) -> float: ...
+    @property
+    def rgb_only(self) -> RgbOnlyParams: ...
+
+
+@dataclass(frozen=True)
+class FloorLimits:
+    """Stand-alone limits with the floor pipeline's defaults (for tests and examples)."""
+
+    max_distance: float = 2.8
+    edge_margin: float = 0.15
+    min_size: float = 0.03
+    max_size: float = 0.45
+    min_area_m2: float = 0.0006
+    line_aspect: float = 4.0
+    line_length: float = 0.25
+    near_face_max_shift: float = 0.06
+    rgb_only: RgbOnlyParams = RgbOnlyParams()
+
+
+@dataclass(frozen=True)
+class RgbMeasurement:
+    """What the image tells of one blob without depth.
+
+    Attributes:
+        standing: measured as an upright item (else as lying flat).
+        position: (x, y) on the floor in the base frame.
+        length_m, width_m: longer and shorter side (standing: of width and height; flat:
+            of the floor footprint).
+        height_m: height of a standing item; 0 for a flat one.
+        points: floor points of the item (N x 3, base frame): its footprint when flat,
+            its contact line when standing.
+        sight_line: (contact range, min bearing, max bearing) of a standing item, for the
+            mirror-image check; None when flat.
+    """
+
+    standing: bool
+    position: np.ndarray
+    length_m: float
+    width_m: float
+    height_m: float
+    points: np.ndarray
+    sight_line: tuple[float, float, float] | None = None
+
+
+def floor_rays(camera: CameraInfo, T_base_cam: Transform) -> tuple[np.ndarray, np.ndarray]:
+    """Every pixel's ray direction in the base frame (optical z = 1) and where it meets the
+    floor plane z = 0 (NaN for rays that do not go down to it): H x W x 3 each.
+
+    Example:
+        >>> from floorsight.geometry.transform import R_LINK_OPTICAL
+        >>> cam = CameraInfo.from_fov(40, 30, np.deg2rad(60))
+        >>> d, p = floor_rays(cam, Transform(R_LINK_OPTICAL, np.array([0, 0, 0.1])))
+        >>> d.shape, bool(np.isnan(p[0, 0, 0])), bool(p[29, 20, 0] > 0)
+        ((30, 40, 3), True, True)
+    """
+    v, u = np.mgrid[0 : camera.height, 0 : camera.width]
+    d = pixel_rays(camera, u.ravel(), v.ravel()) @ T_base_cam.R.T
+    s = floor_ray_scale(d[:, 2], float(T_base_cam.t[2]))
+    pts = T_base_cam.t + d * s[:, None]
+    shape = (camera.height, camera.width, 3)
+    return d.reshape(shape), pts.reshape(shape)
+
+
+def reach_region(dirs: np.ndarray, camera_height: float, max_distance: float,
+                 max_item_height: float) -> np.ndarray:
+    """Pixels whose ray is at most ``max_item_height`` above the floor at horizontal range
+    ``max_distance``: where an item no taller than that, standing within reach, is seen.
+    It holds every ray that meets the floor within reach (they are below the floor there),
+    and, for a camera lower than ``max_item_height``, rays a little above the horizon.
+
+    Args:
+        dirs: H x W x 3 ray directions in the base frame (z up).
+        camera_height: the camera's height above the floor (m).
+        max_distance: the working distance along the floor (m).
+        max_item_height: the tallest item looked for (m).
+
+    Returns:
+        H x W bool mask.
+
+    Example:
+        >>> d = np.array([[[1.0, 0, -0.1], [1.0, 0, 0.0], [1.0, 0, 0.1]]])
+        >>> reach_region(d, 0.1, 2.0, 0.15).tolist()      # down, level, up
+        [[True, True, False]]
+    """
+    horiz = np.hypot(dirs[..., 0], dirs[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = dirs[..., 2] / horiz
+    out: np.ndarray = slope <= (max_item_height - camera_height) / max_distance
+    return out
+
+
+def _slopes(dirs: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return dirs[..., 2] / np.hypot(dirs[..., 0], dirs[..., 1])
+
+
+def _edge_slope(dirs: np.ndarray, v: np.ndarray, u: np.ndarray, step: int) -> np.ndarray:
+    """Slope of the rays at the pixel edge half a row from (v, u) (step +1: lower edge,
+    -1: upper edge), from the rays of that pixel and its neighbour."""
+    h = dirs.shape[0]
+    s0 = _slopes(dirs[v, u])
+    vn = np.clip(v + step, 0, h - 1)
+    s1 = _slopes(dirs[vn, u])
+    same = vn == v                      # at the image border: extrapolate from inside
+    vi = np.clip(v - step, 0, h - 1)
+    s1 = np.where(same, 2 * s0 - _slopes(dirs[vi, u]), s1)
+    return np.asarray(0.5 * (s0 + s1))
+
+
+def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
+                      dirs: np.ndarray, region: np.ndarray, camera_xyz: np.ndarray,
+                      fx: float, limits: FloorLimitsLike, bgr: np.ndarray | None = None
+                      ) -> RgbMeasurement | str:
+    """Measure one blob of the floor pipeline without depth, or say why it is rejected.
+
+    Args:
+        inside: the blob's mask inside its bounding box (bool, bh x bw).
+        x0, y0: the box's top-left corner in the work image.
+        points: H x W x 3 floor-plane points of the work image (NaN off the floor).
+        dirs: H x W x 3 ray directions in the base frame.
+        region: the floor region the blob was searched in (H x W bool).
+        camera_xyz: the camera's position in the base frame.
+        fx: the work image's focal length in pixels.
+        limits: size and reach limits (``FloorParams``) and ``rgb_only`` thresholds.
+        bgr: the work image, to find a standing item's mirror image below it by its
+            brightness; None skips that.
+
+    Returns:
+        The measurement, or a rejection reason: ``off_floor``, ``cut_by_distance``,
+        ``line``, ``too_large`` or ``too_small``.
+    """
+    p = limits.rgb_only
+    inside = filled(inside)
+    if bgr is not None:
+        box = bgr[y0 : y0 + inside.shape[0], x0 : x0 + inside.shape[1]]
+        inside = without_mirror_image(inside, box.max(axis=2), p)
+    cam_h = float(camera_xyz[2])
+    cam_xy = np.asarray(camera_xyz[:2], np.float64)
+    bh, bw = inside.shape
+    cols = np.flatnonzero(inside.any(axis=0))
+    if len(cols) == 0:
+        return "off_floor"
+    bottom = bh - 1 - np.argmax(inside[::-1, cols], axis=0)
+    top = np.argmax(inside[:, cols], axis=0)
+    ub, vb, vt = cols + x0, bottom + y0, top + y0
+    s_bottom = _edge_slope(dirs, vb, ub, +1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r_bottom = np.where(s_bottom < 0, cam_h / -s_bottom, np.inf)
+    if not np.isfinite(r_bottom).any():
+        return "off_floor"
+    r_contact = float(np.percentile(r_bottom, p.contact_percentile))
+    if not math.isfinite(r_contact) or r_contact > limits.max_distance - limits.edge_margin:
+        return "cut_by_distance"           # seen whole once the robot is nearer
+    vs, us = np.nonzero(inside)
+    vs, us = vs + y0, us + x0
+    d = dirs[vs, us]
+    bearing = np.arctan2(d[:, 1], d[:, 0])
+    fp = points[vs, us]
+    ok = np.isfinite(fp).all(axis=1)
+    rng = np.hypot(fp[:, 0] - cam_xy[0], fp[:, 1] - cam_xy[1])
+    H = region.shape[0]
+    touching = ((vt == 0) | ~region[np.clip(vt - 1, 0, H - 1), ub]).mean() > p.top_touch
+    if DEBUG:
+        print("  r_contact", r_contact, "touch", touching, "rfar", np.percentile(rng[ok], 95))
+    if _is_flat(inside, y0, vs, rng, ok, bearing, r_contact, limits):
+        return _measure_flat(fp[ok], rng[ok], cam_xy, limits)
+    # Standing: a vertical plane at the contact range (cut at the region's top, the
+    # height is a lower bound).
+    b_lo, b_hi = np.percentile(bearing, [2, 98])
+    slant = math.hypot(r_contact, cam_h)
+    width = float(b_hi - b_lo) * r_contact + slant / fx
+    s_top = float(np.percentile(_edge_slope(dirs, vt, ub, -1), 75))   # near its highest
+    height = max(0.0, cam_h + r_contact * s_top)
+    length, short = max(width, height), min(width, height)
+    if DEBUG:
+        print("  standing w h", width, height)
+    if length >= limits.line_length and length >= limits.line_aspect * max(short, 1e-3):
+        return "line"
+    if length > limits.max_size:
+        return "too_large"
+    if not touching and (length < limits.min_size or length * short < limits.min_area_m2):
+        return "too_small"
+    b_mid = 0.5 * (float(b_lo) + float(b_hi))
+    r_item = r_contact + min(short / 2, limits.near_face_max_shift)
+    pos = cam_xy + r_item * np.array([math.cos(b_mid), math.sin(b_mid)])
+    b_bottom = bearing_of(dirs, vb, ub)
+    contact = np.column_stack([cam_xy[0] + r_bottom * np.cos(b_bottom),
+                               cam_xy[1] + r_bottom * np.sin(b_bottom), np.zeros(len(vb))])
+    contact = contact[np.isfinite(contact).all(axis=1)]
+    return RgbMeasurement(True, pos, length, short, height, contact,
+                          (r_contact, float(b_lo), float(b_hi)))
+
+
+def filled(inside: np.ndarray) -> np.ndarray:
+    """The blob filled down each column from its top to its bottom pixel (a large item's
+    middle can match the local floor median and drop out of the brightness cue; its
+    outline is what is measured).
+
+    Example:
+        >>> m = np.ones((5, 5), bool); m[1:4, 2] = False
+        >>> bool(filled(m)[2, 2])
+        True
+    """
+    rows = np.arange(inside.shape[0])[:, None]
+    top = np.argmax(inside, axis=0)
+    bottom = inside.shape[0] - 1 - np.argmax(inside[::-1], axis=0)
+    out: np.ndarray = (rows >= top) & (rows <= bottom) & inside.any(axis=0)
+    return out
+
+
+def without_mirror_image(inside: np.ndarray, value: np.ndarray, params: RgbOnlyParams
+                         ) -> np.ndarray:
+    """The blob without the mirror image of a standing item on a glossy floor.
+
+    A standing item's reflection hangs below its contact row, flipped and dimmer: row
+    ``k + i`` below the contact looks like row ``k - 1 - i`` above it, times the floor's
+    reflectance. The split ``k`` is where the rows' mean brightness below best matches
+    the rows above, flipped and scaled (least squares); it is taken when the scale is
+    below ``mirror_ratio`` and the match leaves less than ``mirror_fit`` of the rows'
+    brightness unexplained. A flat item has no such flipped, dimmer copy.
+
+    Args:
+        inside: the blob's mask in its box (bool).
+        value: the brightness (HSV value) in the same box.
+        params: ``mirror_ratio`` and ``mirror_fit``.
+
+    Returns:
+        The mask, the mirror rows removed (the same array when there is no mirror image).
+
+    Example:
+        >>> m = np.ones((8, 3), bool)
+        >>> v = np.array([200, 180, 150, 120, 60, 75, 90, 100])[:, None].repeat(3, 1)
+        >>> without_mirror_image(m, v, RgbOnlyParams()).sum(axis=1).tolist()
+        [3, 3, 3, 3, 0, 0, 0, 0]
+    """
+    n = inside.sum(axis=1).astype(np.float64)
+    rows = len(n)
+    if np.count_nonzero(n) < 4:
+        return inside
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu = np.where(inside, value, 0).sum(axis=1) / n          # NaN for empty rows
+    best, best_k = params.mirror_fit, -1
+    for k in range(2, rows - 1):
+        if 2 * k < rows - k:
+            continue                     # the reflection is no longer than twice the item
+        L = min(k, rows - k)
+        up, lo = mu[k - 1 :: -1][:L], mu[k : k + L]
+        ok = np.isfinite(up) & np.isfinite(lo)
+        if ok.sum() < 2:
+            continue
+        up, lo = up[ok], lo[ok]
+        alpha = float(up @ lo) / max(float(up @ up), 1e-9)
+        if not alpha < params.mirror_ratio:
+            continue
+        err = float(((lo - alpha * up) ** 2).sum()) / max(float(lo @ lo), 1e-9)
+        if err < best:
+            best, best_k = err, k
+    if best_k < 0:
+        return inside
+    out = inside.copy()
+    out[best_k:] = False
+    return out
+
+
+def bearing_of(dirs: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Bearing (rad, base frame) of the rays of pixels (v, u)."""
+    d = dirs[v, u]
+    return np.asarray(np.arctan2(d[..., 1], d[..., 0]))
+
+
+def _is_flat(inside: np.ndarray, y0: int, vs: np.ndarray, rng: np.ndarray, ok: np.ndarray,
+             bearing: np.ndarray, r_contact: float, limits: FloorLimitsLike) -> bool:
+    """Whether a blob lies flat: its footprint is compact, or its pixel width falls with
+    range like a flat mark's."""
+    p = limits.rgb_only
+    if ok.mean() < 0.9:
+        return False                       # part of it never meets the floor: upright
+    r_far = float(np.percentile(rng[ok], 95))
+    b_lo, b_hi = np.percentile(bearing, [5, 95])
+    across = max(float(b_hi - b_lo) * r_contact, 1e-3)
+    along = r_far - r_contact
+    if r_far / r_contact < p.compact_ratio and along < p.stretch * across:
+        return True
+    # Pixel width (extent, so that holes do not count) against floor range, row by row.
+    have = inside.any(axis=1)
+    first = np.argmax(inside, axis=1)
+    last = inside.shape[1] - 1 - np.argmax(inside[:, ::-1], axis=1)
+    n_row = (last - first + 1)[have].astype(float)
+    rv = vs - y0
+    sums = np.bincount(rv, weights=np.where(ok, rng, 0.0), minlength=inside.shape[0])
+    cnts = np.bincount(rv, weights=ok.astype(float), minlength=inside.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r_row = (sums / cnts)[have]
+    good = np.isfinite(r_row) & (r_row > 0)
+    if good.sum() < 4:
+        return True
+    lr, ln = np.log(r_row[good]), np.log(n_row[good])
+    if float(np.ptp(lr)) < 0.1:
+        return True
+    if DEBUG:
+        print("  slope", np.polyfit(lr, ln, 1)[0], "across", across, "along", along)
+    return float(np.polyfit(lr, ln, 1)[0]) < p.flat_slope
+
+
+def _measure_flat(fp: np.ndarray, rng: np.ndarray, cam_xy: np.ndarray,
+                  limits: FloorLimitsLike) -> RgbMeasurement | str:
+    """A flat blob: its floor-plane footprint, as with depth."""
+    import cv2
+
+    if len(fp) < 3:
+        return "off_floor"
+    if float(rng.max()) > limits.max_distance - limits.edge_margin:
+        return "cut_by_distance"
+    (_, _), (a, b), _ = cv2.minAreaRect(fp[:, :2].astype(np.float32))
+    length, width = float(max(a, b)), float(min(a, b))
+    if length >= limits.line_length and length >= limits.line_aspect * max(width, 1e-3):
+        return "line"
+    if length > limits.max_size:
+        return "too_large"
+    if length < limits.min_size or length * width < limits.min_area_m2:
+        return "too_small"
+    pos = np.median(fp[:, :2], axis=0)
+    return RgbMeasurement(False, pos, length, width, 0.0, fp.astype(np.float64))
+
+
+def standing_box_mask(camera: CameraInfo, T_base_cam: Transform, centre: tuple[float, float],
+                      size: float, height: float) -> np.ndarray:
+    """The image mask of an upright square box (``size`` wide and deep, ``height`` tall)
+    standing on the floor at ``centre`` (base frame): for tests and examples.
+
+    Example:
+        >>> from floorsight.geometry.transform import R_LINK_OPTICAL
+        >>> cam = CameraInfo.from_fov(80, 60, np.deg2rad(60))
+        >>> m = standing_box_mask(cam, Transform(R_LINK_OPTICAL, np.array([0, 0, 0.1])),
+        ...                       (1.0, 0.0), 0.1, 0.1)
+        >>> m.dtype == bool and 10 < int(m.sum()) < 300
+        True
+    """
+    import cv2
+
+    cx, cy = centre
+    s = size / 2
+    corners = np.array([[cx + dx, cy + dy, z] for dx in (-s, s) for dy in (-s, s)
+                        for z in (0.0, height)])
+    uv = project(camera, T_base_cam.inverse().apply(corners))
+    hull = cv2.convexHull(np.round(uv).astype(np.int32))
+    mask = np.zeros((camera.height, camera.width), np.uint8)
+    cv2.fillConvexPoly(mask, hull, 1)
+    return mask.astype(bool)
