@@ -376,13 +376,12 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
         inside = labels[y : y + bh, x : x + bw] == i
         if not has_depth and geo.dirs is not None:   # RGB only: flat or standing, by shape
             got = rgb_only.measure_component(inside, x, y, pts, geo.dirs, geo.region, t,
-                                             float(work.camera.K[0, 0]), params,
-                                             work.bgr)
-            if isinstance(got, str):
-                rejected[got] += 1
-                continue
+                                             float(work.camera.K[0, 0]), params, work.bgr)
             if got.sight_line is not None:
                 standing.append(got.sight_line)
+            if got.rejected is not None:
+                rejected[got.rejected] = rejected.get(got.rejected, 0) + 1
+                continue
             final[y : y + bh, x : x + bw][inside] = 255
             b_, g_, r_, _ = cv2.mean(work.bgr[y : y + bh, x : x + bw],
                                      mask=inside.astype(np.uint8))

@@ -53,7 +53,6 @@ from floorsight.geometry.camera import floor_ray_scale, pixel_rays, project
 from floorsight.geometry.transform import Transform
 from floorsight.types import CameraInfo
 
-DEBUG = False
 __all__ = [
     "FloorLimits",
     "RgbMeasurement",
@@ -87,6 +86,12 @@ class RgbOnlyParams:
             glossy floor (:func:`without_mirror_image`).
         mirror_fit: how closely they must look like them (the unexplained share of their
             squared brightness).
+        min_rows: a blob of fewer rows is too small to tell flat from standing by its
+            shape: it is measured as flat (a guess of standing from a few rows moved
+            items more than it found: measured, see the module docstring).
+        mirror_gap: a standing blob with image rows more than 1 / ``mirror_ratio`` times
+            brighter than itself this many rows or fewer above its top is the detached
+            reflection of what stands there.
     """
 
     compact_ratio: float = 1.4
@@ -96,6 +101,8 @@ class RgbOnlyParams:
     top_touch: float = 0.3
     mirror_ratio: float = 0.75
     mirror_fit: float = 0.02
+    mirror_gap: int = 3
+    min_rows: int = 4
 
     def __post_init__(self) -> None:
         for name in ("compact_ratio", "stretch"):
@@ -112,6 +119,10 @@ class RgbOnlyParams:
             raise ValueError(f"mirror_ratio = {self.mirror_ratio}: allowed 0-1")
         if not (math.isfinite(self.mirror_fit) and 0 <= self.mirror_fit <= 1):
             raise ValueError(f"mirror_fit = {self.mirror_fit}: allowed 0-1")
+        if not 2 <= self.min_rows <= 100:
+            raise ValueError(f"min_rows = {self.min_rows}: allowed 2-100")
+        if not 1 <= self.mirror_gap <= 50:
+            raise ValueError(f"mirror_gap = {self.mirror_gap}: allowed 1-50")
 
 
 class FloorLimitsLike(Protocol):
@@ -165,7 +176,11 @@ class RgbMeasurement:
         points: floor points of the item (N x 3, base frame): its footprint when flat,
             its contact line when standing.
         sight_line: (contact range, min bearing, max bearing) of a standing item, for the
-            mirror-image check; None when flat.
+            mirror-image check; None when flat or rejected (a guess from the shape alone is
+            not enough to drop another blob as its reflection).
+        rejected: why the blob is not an item (``off_floor``, ``cut_by_distance``,
+            ``line``, ``too_large``, ``too_small``, ``reflection``), or None; the other
+            fields then hold what was measured before (NaN when nothing).
     """
 
     standing: bool
@@ -175,6 +190,14 @@ class RgbMeasurement:
     height_m: float
     points: np.ndarray
     sight_line: tuple[float, float, float] | None = None
+    rejected: str | None = None
+
+
+def _rejected(reason: str, sight_line: tuple[float, float, float] | None = None
+              ) -> RgbMeasurement:
+    nan = float("nan")
+    return RgbMeasurement(sight_line is not None, np.full(2, nan), nan, nan, nan,
+                          np.zeros((0, 3)), sight_line, reason)
 
 
 def floor_rays(camera: CameraInfo, T_base_cam: Transform) -> tuple[np.ndarray, np.ndarray]:
@@ -245,7 +268,7 @@ def _edge_slope(dirs: np.ndarray, v: np.ndarray, u: np.ndarray, step: int) -> np
 def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
                       dirs: np.ndarray, region: np.ndarray, camera_xyz: np.ndarray,
                       fx: float, limits: FloorLimitsLike, bgr: np.ndarray | None = None
-                      ) -> RgbMeasurement | str:
+                      ) -> RgbMeasurement:
     """Measure one blob of the floor pipeline without depth, or say why it is rejected.
 
     Args:
@@ -257,24 +280,24 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
         camera_xyz: the camera's position in the base frame.
         fx: the work image's focal length in pixels.
         limits: size and reach limits (``FloorParams``) and ``rgb_only`` thresholds.
-        bgr: the work image, to find a standing item's mirror image below it by its
-            brightness; None skips that.
+        bgr: the work image, to find a standing item's mirror image by its brightness
+            (attached below it, or detached just below it); None skips that.
 
     Returns:
-        The measurement, or a rejection reason: ``off_floor``, ``cut_by_distance``,
-        ``line``, ``too_large`` or ``too_small``.
+        The measurement; ``rejected`` names why it is not an item, if it is not.
     """
     p = limits.rgb_only
     inside = filled(inside)
+    value = None
     if bgr is not None:
-        box = bgr[y0 : y0 + inside.shape[0], x0 : x0 + inside.shape[1]]
-        inside = without_mirror_image(inside, box.max(axis=2), p)
+        value = bgr[y0 : y0 + inside.shape[0], x0 : x0 + inside.shape[1]].max(axis=2)
+        inside = without_mirror_image(inside, value, p)
     cam_h = float(camera_xyz[2])
     cam_xy = np.asarray(camera_xyz[:2], np.float64)
     bh, bw = inside.shape
     cols = np.flatnonzero(inside.any(axis=0))
     if len(cols) == 0:
-        return "off_floor"
+        return _rejected("off_floor")
     bottom = bh - 1 - np.argmax(inside[::-1, cols], axis=0)
     top = np.argmax(inside[:, cols], axis=0)
     ub, vb, vt = cols + x0, bottom + y0, top + y0
@@ -282,10 +305,10 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     with np.errstate(divide="ignore", invalid="ignore"):
         r_bottom = np.where(s_bottom < 0, cam_h / -s_bottom, np.inf)
     if not np.isfinite(r_bottom).any():
-        return "off_floor"
+        return _rejected("off_floor")
     r_contact = float(np.percentile(r_bottom, p.contact_percentile))
     if not math.isfinite(r_contact) or r_contact > limits.max_distance - limits.edge_margin:
-        return "cut_by_distance"           # seen whole once the robot is nearer
+        return _rejected("cut_by_distance")    # seen whole once the robot is nearer
     vs, us = np.nonzero(inside)
     vs, us = vs + y0, us + x0
     d = dirs[vs, us]
@@ -293,37 +316,51 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     fp = points[vs, us]
     ok = np.isfinite(fp).all(axis=1)
     rng = np.hypot(fp[:, 0] - cam_xy[0], fp[:, 1] - cam_xy[1])
+    if _shape(inside, y0, vs, rng, ok, bearing, r_contact, limits) != "standing":
+        return _measure_flat(fp[ok], rng[ok], limits)
+    # Standing: a vertical plane at the contact range.
+    b_lo, b_hi = (float(b) for b in np.percentile(bearing, [2, 98]))
+    sight = (r_contact, b_lo, b_hi)
+    if value is not None and bgr is not None and \
+            _hangs_below_brighter(inside, vt, ub, value, bgr, p):
+        return _rejected("reflection")
     H = region.shape[0]
     touching = ((vt == 0) | ~region[np.clip(vt - 1, 0, H - 1), ub]).mean() > p.top_touch
-    if DEBUG:
-        print("  r_contact", r_contact, "touch", touching, "rfar", np.percentile(rng[ok], 95))
-    if _is_flat(inside, y0, vs, rng, ok, bearing, r_contact, limits):
-        return _measure_flat(fp[ok], rng[ok], cam_xy, limits)
-    # Standing: a vertical plane at the contact range (cut at the region's top, the
-    # height is a lower bound).
-    b_lo, b_hi = np.percentile(bearing, [2, 98])
     slant = math.hypot(r_contact, cam_h)
-    width = float(b_hi - b_lo) * r_contact + slant / fx
+    width = (b_hi - b_lo) * r_contact + slant / fx
     s_top = float(np.percentile(_edge_slope(dirs, vt, ub, -1), 75))   # near its highest
-    height = max(0.0, cam_h + r_contact * s_top)
+    height = max(0.0, cam_h + r_contact * s_top)   # a lower bound when cut at the top
     length, short = max(width, height), min(width, height)
-    if DEBUG:
-        print("  standing w h", width, height)
     if length >= limits.line_length and length >= limits.line_aspect * max(short, 1e-3):
-        return "line"
+        return _rejected("line")
     if length > limits.max_size:
-        return "too_large"
+        return _rejected("too_large")
     if not touching and (length < limits.min_size or length * short < limits.min_area_m2):
-        return "too_small"
-    b_mid = 0.5 * (float(b_lo) + float(b_hi))
+        return _rejected("too_small")
+    b_mid = 0.5 * (b_lo + b_hi)
     r_item = r_contact + min(short / 2, limits.near_face_max_shift)
     pos = cam_xy + r_item * np.array([math.cos(b_mid), math.sin(b_mid)])
     b_bottom = bearing_of(dirs, vb, ub)
     contact = np.column_stack([cam_xy[0] + r_bottom * np.cos(b_bottom),
                                cam_xy[1] + r_bottom * np.sin(b_bottom), np.zeros(len(vb))])
     contact = contact[np.isfinite(contact).all(axis=1)]
-    return RgbMeasurement(True, pos, length, short, height, contact,
-                          (r_contact, float(b_lo), float(b_hi)))
+    return RgbMeasurement(True, pos, length, short, height, contact, sight)
+
+
+def _hangs_below_brighter(inside: np.ndarray, vt: np.ndarray, ub: np.ndarray,
+                          value: np.ndarray, bgr: np.ndarray, p: RgbOnlyParams) -> bool:
+    """Whether a standing blob is the detached mirror image of what stands just above it:
+    some row within ``mirror_gap`` rows above its top is, over its columns, brighter than
+    the blob by more than 1 / ``mirror_ratio`` (a real item has the darker floor behind
+    it; its reflection has the item itself above it)."""
+    best = 0.0
+    for g in range(1, p.mirror_gap + 1):
+        v = vt - g
+        on = v >= 0
+        if on.mean() < 0.5:
+            break
+        best = max(best, float(bgr[v[on], ub[on]].max(axis=1).mean()))
+    return float(np.median(value[inside])) < p.mirror_ratio * best
 
 
 def filled(inside: np.ndarray) -> np.ndarray:
@@ -403,19 +440,20 @@ def bearing_of(dirs: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.asarray(np.arctan2(d[..., 1], d[..., 0]))
 
 
-def _is_flat(inside: np.ndarray, y0: int, vs: np.ndarray, rng: np.ndarray, ok: np.ndarray,
-             bearing: np.ndarray, r_contact: float, limits: FloorLimitsLike) -> bool:
-    """Whether a blob lies flat: its footprint is compact, or its pixel width falls with
-    range like a flat mark's."""
+def _shape(inside: np.ndarray, y0: int, vs: np.ndarray, rng: np.ndarray, ok: np.ndarray,
+           bearing: np.ndarray, r_contact: float, limits: FloorLimitsLike) -> str:
+    """``flat`` when a blob's footprint is compact or its pixel width falls with range like
+    a flat mark's, ``standing`` when it keeps its width, ``unsure`` with too few rows or
+    too little change of range to tell."""
     p = limits.rgb_only
     if ok.mean() < 0.9:
-        return False                       # part of it never meets the floor: upright
+        return "standing"                  # part of it never meets the floor: upright
     r_far = float(np.percentile(rng[ok], 95))
     b_lo, b_hi = np.percentile(bearing, [5, 95])
     across = max(float(b_hi - b_lo) * r_contact, 1e-3)
     along = r_far - r_contact
     if r_far / r_contact < p.compact_ratio and along < p.stretch * across:
-        return True
+        return "flat"
     # Pixel width (extent, so that holes do not count) against floor range, row by row.
     have = inside.any(axis=1)
     first = np.argmax(inside, axis=1)
@@ -427,34 +465,32 @@ def _is_flat(inside: np.ndarray, y0: int, vs: np.ndarray, rng: np.ndarray, ok: n
     with np.errstate(divide="ignore", invalid="ignore"):
         r_row = (sums / cnts)[have]
     good = np.isfinite(r_row) & (r_row > 0)
-    if good.sum() < 4:
-        return True
+    if good.sum() < p.min_rows:
+        return "unsure"
     lr, ln = np.log(r_row[good]), np.log(n_row[good])
     if float(np.ptp(lr)) < 0.1:
-        return True
-    if DEBUG:
-        print("  slope", np.polyfit(lr, ln, 1)[0], "across", across, "along", along)
-    return float(np.polyfit(lr, ln, 1)[0]) < p.flat_slope
+        return "unsure"
+    return "flat" if float(np.polyfit(lr, ln, 1)[0]) < p.flat_slope else "standing"
 
 
-def _measure_flat(fp: np.ndarray, rng: np.ndarray, cam_xy: np.ndarray,
-                  limits: FloorLimitsLike) -> RgbMeasurement | str:
+def _measure_flat(fp: np.ndarray, rng: np.ndarray, limits: FloorLimitsLike
+                  ) -> RgbMeasurement:
     """A flat blob: its floor-plane footprint, as with depth."""
     import cv2
 
     if len(fp) < 3:
-        return "off_floor"
+        return _rejected("off_floor")
     if float(rng.max()) > limits.max_distance - limits.edge_margin:
-        return "cut_by_distance"
+        return _rejected("cut_by_distance")
     (_, _), (a, b), _ = cv2.minAreaRect(fp[:, :2].astype(np.float32))
     length, width = float(max(a, b)), float(min(a, b))
     if length >= limits.line_length and length >= limits.line_aspect * max(width, 1e-3):
-        return "line"
+        return _rejected("line")
     if length > limits.max_size:
-        return "too_large"
+        return _rejected("too_large")
     if length < limits.min_size or length * width < limits.min_area_m2:
-        return "too_small"
-    pos = np.median(fp[:, :2], axis=0)
+        return _rejected("too_small")
+    pos = np.median(fp[:, :2], axis=0).astype(np.float64)
     return RgbMeasurement(False, pos, length, width, 0.0, fp.astype(np.float64))
 
 
