@@ -89,6 +89,9 @@ class RgbOnlyParams:
         min_rows: a blob of fewer rows is too small to tell flat from standing by its
             shape: it is measured as flat (a guess of standing from a few rows moved
             items more than it found: measured, see the module docstring).
+        min_width: the narrowest item (m): a flat blob narrower than this, or a standing
+            one narrower across the line of sight, is a sliver of a painted line or an edge
+            (across the line of sight the width is well measured even far away).
         mirror_gap: a standing blob with image rows more than 1 / ``mirror_ratio`` times
             brighter than itself this many rows or fewer above its top is the detached
             reflection of what stands there.
@@ -103,6 +106,7 @@ class RgbOnlyParams:
     mirror_fit: float = 0.02
     mirror_gap: int = 3
     min_rows: int = 4
+    min_width: float = 0.02
 
     def __post_init__(self) -> None:
         for name in ("compact_ratio", "stretch"):
@@ -119,6 +123,8 @@ class RgbOnlyParams:
             raise ValueError(f"mirror_ratio = {self.mirror_ratio}: allowed 0-1")
         if not (math.isfinite(self.mirror_fit) and 0 <= self.mirror_fit <= 1):
             raise ValueError(f"mirror_fit = {self.mirror_fit}: allowed 0-1")
+        if not (math.isfinite(self.min_width) and 0 <= self.min_width < 1):
+            raise ValueError(f"min_width = {self.min_width}: allowed 0 to 1 m")
         if not 2 <= self.min_rows <= 100:
             raise ValueError(f"min_rows = {self.min_rows}: allowed 2-100")
         if not 1 <= self.mirror_gap <= 50:
@@ -335,7 +341,8 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
         return _rejected("line")
     if length > limits.max_size:
         return _rejected("too_large")
-    if not touching and (length < limits.min_size or length * short < limits.min_area_m2):
+    if width < p.min_width or not touching and (
+            length < limits.min_size or length * short < limits.min_area_m2):
         return _rejected("too_small")
     b_mid = 0.5 * (b_lo + b_hi)
     r_item = r_contact + min(short / 2, limits.near_face_max_shift)
@@ -488,7 +495,8 @@ def _measure_flat(fp: np.ndarray, rng: np.ndarray, limits: FloorLimitsLike
         return _rejected("line")
     if length > limits.max_size:
         return _rejected("too_large")
-    if length < limits.min_size or length * width < limits.min_area_m2:
+    if length < limits.min_size or length * width < limits.min_area_m2 \
+            or width < limits.rgb_only.min_width:
         return _rejected("too_small")
     pos = np.median(fp[:, :2], axis=0).astype(np.float64)
     return RgbMeasurement(False, pos, length, width, 0.0, fp.astype(np.float64))
