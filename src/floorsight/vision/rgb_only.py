@@ -97,7 +97,7 @@ class RgbOnlyParams:
             reflection of what stands there.
     """
 
-    compact_ratio: float = 1.4
+    compact_ratio: float = 1.15
     stretch: float = 2.0
     flat_slope: float = -0.6
     contact_percentile: float = 25.0
