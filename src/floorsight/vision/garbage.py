@@ -34,11 +34,11 @@ from floorsight.errors import InvalidImageError, InvalidParameterError
 from floorsight.geometry.camera import floor_ray_scale, pixel_rays
 from floorsight.geometry.transform import Transform
 from floorsight.types import CameraInfo
+from floorsight.vision import rgb_only
 from floorsight.vision.blobs import Blob, find_blobs
 from floorsight.vision.crop import CropBox
 from floorsight.vision.floor_region import FloorRegionParams
 from floorsight.vision.morphology import kernel
-from floorsight.vision import rgb_only
 from floorsight.vision.rgb_only import RgbOnlyParams
 from floorsight.vision.validate import require_bgr
 

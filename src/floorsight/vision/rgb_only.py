@@ -5,24 +5,29 @@ things lying flat, but a *standing* item (a can, a bottle, a crumpled ball) is n
 floor: its upper pixels meet the floor far behind it (or never, above the horizon), so its
 floor-plane footprint is long and thin along the line of sight and reaches past the working
 distance. This module tells the two apart from the blob's shape in the image and measures
-each the right way:
+each the right way (:func:`measure_component`):
 
-- **Reach region**: a pixel is searched if its ray is at most ``max_item_height`` above the
-  floor at the working distance, so a standing item within reach is seen whole, not cut by
-  the floor's working-distance row (:func:`reach_region`).
-- **Contact**: the blob's lowest pixel in each column is where it meets the floor; the
-  nearest of those (a low percentile, at the pixels' bottom edge) is its *contact range*.
-- **Flat or standing**: a flat mark lying along the line of sight (a painted lane line)
-  narrows in the image towards the vanishing point, its pixel width falls as 1 / range; an
-  upright item keeps its pixel width up its rows. A blob is measured as standing when its
-  floor-plane footprint stretches along the line of sight (or leaves the floor) and its
-  pixel width does not fall with range like a flat mark's.
+- **Outline**: the blob is filled down each column (a big item's middle can match the local
+  floor median and drop out of the brightness cue), and the mirror image a standing item
+  casts on a glossy floor is cut off below it: the rows under the split look like the rows
+  above, flipped and dimmer (:func:`without_mirror_image`). A standing blob with something
+  much brighter just above it is itself a detached reflection, and is rejected.
+- **Contact**: the blob's lowest pixel in each column is where it meets the floor; a low
+  percentile of their floor ranges (at the pixels' bottom edge) is its *contact range*. A
+  blob is cut by the working distance when its contact is, not when its far pixels are.
+- **Flat or standing**: a compact footprint lies flat. Otherwise a flat mark lying along
+  the line of sight (a painted lane line) narrows in the image towards the vanishing point,
+  its pixel width falling as 1 / range, while an upright item keeps its pixel width up its
+  rows: the log-log slope of row width against floor range decides.
 - **Standing size and position**: width across the line of sight and height on a vertical
   plane at the contact range; position is the contact point moved back by half the item's
-  smaller side (a camera sees an item's near face). **Flat**: the floor-plane footprint.
+  smaller side (a camera sees an item's near face). **Flat**: the floor-plane footprint and
+  its median, as with depth.
 
-The functions are pure (numpy arrays in, measurements out); :func:`floorsight.vision.garbage.
-measure_components` calls :func:`measure_component` for every blob when there is no depth.
+Measured in the simulated aisle (``/work/evalkit``-style patrols), the cleaning robot's D435
+mount (0.45 m, 35 degrees down) gets close to its RGB-D figures; the Waffle Pi's level camera
+10 cm above a glossy floor does not: at its grazing angle one work-image row spans 6-11 cm of
+floor at 1.5-2 m, and large items fall apart in the brightness cue.
 
 Example:
     >>> import numpy as np
@@ -31,14 +36,12 @@ Example:
     >>> cam = CameraInfo.from_fov(200, 150, np.deg2rad(60))
     >>> mount = Transform(R_LINK_OPTICAL, np.array([0.0, 0.0, 0.1]))  # level, 10 cm high
     >>> dirs, points = floor_rays(cam, mount)
-    >>> region = reach_region(dirs, 0.1, 2.8, 0.15)
-    >>> bool(region[74, 100]), bool(region[72, 100]), bool(region[60, 100])
-    (True, True, False)
+    >>> region = np.isfinite(points[..., 0]) & (np.hypot(points[..., 0], points[..., 1]) < 2.8)
     >>> box = standing_box_mask(cam, mount, (1.0, 0.0), 0.06, 0.10)   # a can at 1 m
     >>> m = measure_component(box, 0, 0, points, dirs, region, mount.t, cam.K[0, 0],
     ...                       FloorLimits())
-    >>> m.standing, round(float(m.position[0]), 2), round(m.height_m, 2)
-    (True, 1.0, 0.11)
+    >>> m.rejected, m.standing, round(float(m.position[0]), 2), round(m.height_m, 2)
+    (None, True, 1.0, 0.11)
 """
 
 from __future__ import annotations
@@ -57,10 +60,11 @@ __all__ = [
     "FloorLimits",
     "RgbMeasurement",
     "RgbOnlyParams",
+    "filled",
     "floor_rays",
     "measure_component",
-    "reach_region",
     "standing_box_mask",
+    "without_mirror_image",
 ]
 
 
@@ -225,34 +229,6 @@ def floor_rays(camera: CameraInfo, T_base_cam: Transform) -> tuple[np.ndarray, n
     return d.reshape(shape), pts.reshape(shape)
 
 
-def reach_region(dirs: np.ndarray, camera_height: float, max_distance: float,
-                 max_item_height: float) -> np.ndarray:
-    """Pixels whose ray is at most ``max_item_height`` above the floor at horizontal range
-    ``max_distance``: where an item no taller than that, standing within reach, is seen.
-    It holds every ray that meets the floor within reach (they are below the floor there),
-    and, for a camera lower than ``max_item_height``, rays a little above the horizon.
-
-    Args:
-        dirs: H x W x 3 ray directions in the base frame (z up).
-        camera_height: the camera's height above the floor (m).
-        max_distance: the working distance along the floor (m).
-        max_item_height: the tallest item looked for (m).
-
-    Returns:
-        H x W bool mask.
-
-    Example:
-        >>> d = np.array([[[1.0, 0, -0.1], [1.0, 0, 0.0], [1.0, 0, 0.1]]])
-        >>> reach_region(d, 0.1, 2.0, 0.15).tolist()      # down, level, up
-        [[True, True, False]]
-    """
-    horiz = np.hypot(dirs[..., 0], dirs[..., 1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slope = dirs[..., 2] / horiz
-    out: np.ndarray = slope <= (max_item_height - camera_height) / max_distance
-    return out
-
-
 def _slopes(dirs: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         return dirs[..., 2] / np.hypot(dirs[..., 0], dirs[..., 1])
@@ -300,7 +276,7 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
         inside = without_mirror_image(inside, value, p)
     cam_h = float(camera_xyz[2])
     cam_xy = np.asarray(camera_xyz[:2], np.float64)
-    bh, bw = inside.shape
+    bh = inside.shape[0]
     cols = np.flatnonzero(inside.any(axis=0))
     if len(cols) == 0:
         return _rejected("off_floor")
@@ -341,8 +317,8 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
         return _rejected("line")
     if length > limits.max_size:
         return _rejected("too_large")
-    if width < p.min_width or not touching and (
-            length < limits.min_size or length * short < limits.min_area_m2):
+    if width < p.min_width or (not touching and (
+            length < limits.min_size or length * short < limits.min_area_m2)):
         return _rejected("too_small")
     b_mid = 0.5 * (b_lo + b_hi)
     r_item = r_contact + min(short / 2, limits.near_face_max_shift)
