@@ -11,8 +11,10 @@ from floorsight.eval.detection import evaluate
 from floorsight.geometry.transform import Transform
 from floorsight.pipeline import GarbagePipeline, PosedFrame
 from floorsight.robots import robot_profile
-from floorsight.sim.patrol import run_patrol
+from floorsight.runs.garbage import run_garbage
+from floorsight.sim.patrol import PatrolResult, aisle_waypoints, patrol_frames, run_patrol
 from floorsight.sim.simulator import Simulator
+from floorsight.sim.world_map import occupancy_from_world
 from floorsight.types import Frame
 
 pytestmark = pytest.mark.integration
@@ -42,6 +44,26 @@ def test_thesis_pipeline_is_measured_on_the_same_run(patrol):
     # The reference method, measured: it is the baseline the floor pipeline improves on.
     floor = evaluate(patrol.run.pipelines["floor"].positions(), patrol.garbage_truth())
     assert floor.f1 > m.f1
+
+
+def test_rgb_only_floor_pipeline_is_within_10_percent_of_the_rgbd_targets():
+    """Issue 11: the same camera with its depth ignored (an RGB-only camera on the D435's
+    mount) finds the litter with recall and precision >= 0.81 (10 % below the RGB-D 0.9),
+    a mean error <= 5.5 cm and no duplicates. (The Waffle Pi's level camera 10 cm up does
+    not reach this: docs/garbage.md.)"""
+    with Simulator("supermarket_aisle", robot_profile("d435_floor", (424, 240)), seed=0,
+                   garbage_seed=0) as sim:
+        grid = occupancy_from_world(sim.world)
+        gp = GarbagePipeline("floor", grid=grid, use_depth=False)
+        frames = patrol_frames(sim, aisle_waypoints(sim.world), 0.25, 15.0, 120.0, True)
+        run = run_garbage(frames, {"floor": gp})
+        truth = PatrolResult(sim.world, run, sim.scene.objects, grid).garbage_truth()
+    assert run.frames > 500
+    m = evaluate(gp.positions(), truth)
+    assert m.recall >= 0.81, m
+    assert m.precision >= 0.81, m
+    assert m.mean_error_m is not None and m.mean_error_m <= 0.055, m
+    assert m.duplicates == 0, m
 
 
 def test_bad_frames_are_skipped_and_counted_and_bad_pipelines_refused_at_once():
