@@ -93,6 +93,8 @@ class RgbOnlyParams:
         min_rows: a blob of fewer rows is too small to tell flat from standing by its
             shape: it is measured as flat (a guess of standing from a few rows moved
             items more than it found: measured, see the module docstring).
+        column_share: an upright item's columns span at least this share of its rows
+            (median); a thin diagonal stripe's do not: it lies flat.
         min_width: the narrowest item (m): a flat blob narrower than this, or a standing
             one narrower across the line of sight, is a sliver of a painted line or an edge
             (across the line of sight the width is well measured even far away).
@@ -110,6 +112,7 @@ class RgbOnlyParams:
     mirror_fit: float = 0.02
     mirror_gap: int = 3
     min_rows: int = 4
+    column_share: float = 0.25
     min_width: float = 0.02
 
     def __post_init__(self) -> None:
@@ -129,6 +132,8 @@ class RgbOnlyParams:
             raise ValueError(f"mirror_fit = {self.mirror_fit}: allowed 0-1")
         if not (math.isfinite(self.min_width) and 0 <= self.min_width < 1):
             raise ValueError(f"min_width = {self.min_width}: allowed 0 to 1 m")
+        if not (math.isfinite(self.column_share) and 0 <= self.column_share <= 1):
+            raise ValueError(f"column_share = {self.column_share}: allowed 0-1")
         if not 2 <= self.min_rows <= 100:
             raise ValueError(f"min_rows = {self.min_rows}: allowed 2-100")
         if not 1 <= self.mirror_gap <= 50:
@@ -436,6 +441,14 @@ def _shape(inside: np.ndarray, y0: int, vs: np.ndarray, rng: np.ndarray, ok: np.
     across = max(float(b_hi - b_lo) * r_contact, 1e-3)
     along = r_far - r_contact
     if r_far / r_contact < p.compact_ratio and along < p.stretch * across:
+        return "flat"
+    # An upright item's columns each span most of its rows; a thin diagonal stripe's (a
+    # painted line seen at an angle) span a few of them.
+    cols = inside.any(axis=0)
+    col_top = np.argmax(inside, axis=0)[cols]
+    col_bottom = inside.shape[0] - 1 - np.argmax(inside[::-1], axis=0)[cols]
+    n_rows = int(inside.any(axis=1).sum())
+    if float(np.median(col_bottom - col_top + 1)) < p.column_share * n_rows:
         return "flat"
     # Pixel width (extent, so that holes do not count) against floor range, row by row.
     have = inside.any(axis=1)
