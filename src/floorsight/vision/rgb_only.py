@@ -328,7 +328,7 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     b_mid = 0.5 * (b_lo + b_hi)
     r_item = r_contact + min(short / 2, limits.near_face_max_shift)
     pos = cam_xy + r_item * np.array([math.cos(b_mid), math.sin(b_mid)])
-    b_bottom = bearing_of(dirs, vb, ub)
+    b_bottom = _bearing_of(dirs, vb, ub)
     contact = np.column_stack([cam_xy[0] + r_bottom * np.cos(b_bottom),
                                cam_xy[1] + r_bottom * np.sin(b_bottom), np.zeros(len(vb))])
     contact = contact[np.isfinite(contact).all(axis=1)]
@@ -422,7 +422,7 @@ def without_mirror_image(inside: np.ndarray, value: np.ndarray, params: RgbOnlyP
     return out
 
 
-def bearing_of(dirs: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+def _bearing_of(dirs: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Bearing (rad, base frame) of the rays of pixels (v, u)."""
     d = dirs[v, u]
     return np.asarray(np.arctan2(d[..., 1], d[..., 0]))
@@ -495,6 +495,16 @@ def standing_box_mask(camera: CameraInfo, T_base_cam: Transform, centre: tuple[f
                       size: float, height: float) -> np.ndarray:
     """The image mask of an upright square box (``size`` wide and deep, ``height`` tall)
     standing on the floor at ``centre`` (base frame): for tests and examples.
+
+    Args:
+        camera: the camera model (pinhole).
+        T_base_cam: the camera mount (optical frame -> base).
+        centre: (x, y) of the box's footprint centre in the base frame (m).
+        size: its width and depth (m).
+        height: its height (m).
+
+    Returns:
+        H x W bool mask of the box's silhouette (the convex hull of its corners).
 
     Example:
         >>> from floorsight.geometry.transform import R_LINK_OPTICAL
