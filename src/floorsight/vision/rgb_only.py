@@ -24,7 +24,7 @@ each the right way (:func:`measure_component`):
   smaller side (a camera sees an item's near face). **Flat**: the floor-plane footprint and
   its median, as with depth.
 
-Measured in the simulated aisle (``/work/evalkit``-style patrols), the cleaning robot's D435
+Measured on the simulated aisle patrols (docs/garbage.md), the cleaning robot's D435
 mount (0.45 m, 35 degrees down) gets close to its RGB-D figures; the Waffle Pi's level camera
 10 cm above a glossy floor does not: at its grazing angle one work-image row spans 6-11 cm of
 floor at 1.5-2 m, and large items fall apart in the brightness cue.
