@@ -34,10 +34,12 @@ from floorsight.errors import InvalidImageError, InvalidParameterError
 from floorsight.geometry.camera import floor_ray_scale, pixel_rays
 from floorsight.geometry.transform import Transform
 from floorsight.types import CameraInfo
+from floorsight.vision import rgb_only
 from floorsight.vision.blobs import Blob, find_blobs
 from floorsight.vision.crop import CropBox
 from floorsight.vision.floor_region import FloorRegionParams
 from floorsight.vision.morphology import kernel
+from floorsight.vision.rgb_only import RgbOnlyParams
 from floorsight.vision.validate import require_bgr
 
 PIPELINES = ("floor", "thesis")
@@ -54,8 +56,9 @@ class Candidate:
         height_m: how far it stands above the floor (95th percentile), or None.
         mean_bgr: mean colour.
         cue: what found it: ``bright``, ``dark``, ``colour``, ``height`` (or ``thesis``).
-        floor_xy: the median floor position (base frame) of the item's own points (for a
-            standing item, not its mirror image on a glossy floor), or None.
+        floor_xy: where the item is on the floor (base frame): the median of its own points
+            (for a standing item, not its mirror image on a glossy floor), or without depth
+            where :mod:`floorsight.vision.rgb_only` placed it; None when not known.
     """
 
     blob: Blob
@@ -192,6 +195,8 @@ class FloorParams:
         near_face_height: an item taller than this is seen by its near face, so its
             position is moved back by half its height (at most ``near_face_max_shift``).
         photo: the photo-alone search (no camera model): the floor from the picture.
+        rgb_only: how blobs are told flat or standing and measured without depth
+            (:class:`floorsight.vision.rgb_only.RgbOnlyParams`).
     """
 
     work_width: int = 424
@@ -236,6 +241,7 @@ class FloorParams:
         if self.min_size > self.max_size:
             raise ValueError(f"min_size {self.min_size} > max_size {self.max_size}")
     photo: FloorRegionParams = field(default_factory=FloorRegionParams)
+    rgb_only: RgbOnlyParams = field(default_factory=RgbOnlyParams)
 
 
 @dataclass(frozen=True)
@@ -424,7 +430,28 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
     big[0] = False
     cam_h = float(t[2])
     keep = np.zeros(n, bool)
+    # RGB only: every pixel on the floor plane (cached per mount), measured by its shape
+    plane_pts = None if has_depth else geo.points
     for i in np.flatnonzero(big).tolist():
+        if plane_pts is not None:
+            x, y, bw, bh = (int(v) for v in stats[i, :4])
+            inside = labels[y : y + bh, x : x + bw] == i
+            got = rgb_only.measure_component(inside, x, y, plane_pts, geo.rays, geo.region, t,
+                                             float(work.camera.K[0, 0]), params, work.bgr)
+            if got.sight_line is not None:
+                standing.append(got.sight_line)
+            if got.rejected is not None:
+                rejected[got.rejected] = rejected.get(got.rejected, 0) + 1
+                continue
+            keep[i] = True
+            blob = _component_blob(inside, x, y, float(stats[i, cv2.CC_STAT_AREA]),
+                                   centroids[i])
+            candidates.append(Candidate(
+                _rescale_blob(blob, W / w, H / h),
+                _mean_in(work.bgr[y : y + bh, x : x + bw], inside), px.main_cue(cues, i),
+                got.points, got.length_m, got.width_m, got.height_m,
+                (float(got.position[0]), float(got.position[1]))))
+            continue
         p = px.points(i)
         if len(p) < 3:
             rejected["off_floor"] += 1
