@@ -79,7 +79,8 @@ def test_component_statistics_match_a_per_component_loop():
         far = np.hypot(p_i[:, 0] - geo.camera_xyz[0], p_i[:, 1] - geo.camera_xyz[1]).max()
         assert px.far[i] == pytest.approx(float(far), abs=1e-5)
         assert np.allclose(px.points(i, most=10 ** 6), p_i, atol=1e-5)
-        assert len(px.points(i, most=50)) <= 50
+        rows = len(np.unique(np.nonzero(labels == i)[0]))
+        assert len(px.points(i, most=50)) <= 50 + 2 * rows      # a sample + row ends
 
 
 def test_the_scene_segments_into_its_items():
@@ -105,3 +106,42 @@ def test_flat_nonzero_and_median_match_numpy():
         assert fg._median(v) == pytest.approx(float(np.median(v)))
         f = rng.normal(size=n).astype(np.float32)
         assert fg._median(f) == pytest.approx(float(np.median(f)), abs=1e-6)
+
+
+def test_a_large_components_sample_spans_its_whole_outline():
+    """A 40 x 120 px sheet (4800 px, sampled every 5th pixel): the sample keeps each row's
+    ends, so the footprint is the full one and a 41 x 11 cm sheet is not called a line."""
+    _, cam, T, depth = _floor_scene()
+    p = fg.FloorParams()
+    work = fg.work_image(np.zeros((240, 424, 3), np.uint8), cam, depth, p.work_width)
+    geo = fg.floor_geometry(work, T, p)
+    mask = np.zeros((240, 424), np.uint8)
+    mask[150:190, 200:320] = 255
+    n, labels, _, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    px = fg._ComponentPixels(mask, labels, n, geo)
+    full = fg._footprint(px.points(1, most=10 ** 6))
+    sampled_pts = px.points(1)
+    assert len(sampled_pts) < 4800 / 2
+    assert fg._footprint(sampled_pts) == pytest.approx(full, abs=1e-3)
+
+
+def test_negative_depth_counts_as_far_not_near():
+    _, cam, T, depth = _floor_scene()
+    depth = depth.copy()
+    depth[100:110, 100:110] = -3.5                    # garbage in: still measured far
+    p = fg.FloorParams()
+    work = fg.work_image(np.zeros((240, 424, 3), np.uint8), cam, depth, p.work_width)
+    geo = fg.floor_geometry(work, T, p)
+    idx = np.array([105 * 424 + 105])
+    assert geo.horizontal_range_at(idx)[0] > 3.0
+
+
+def test_rgb_only_geometry_is_made_once_per_mount():
+    _, cam, T, _ = _floor_scene()
+    p = fg.FloorParams()
+    work = fg.work_image(np.zeros((240, 424, 3), np.uint8), cam, None, p.work_width)
+    a, b = fg.floor_geometry(work, T, p), fg.floor_geometry(work, T, p)
+    assert a.plane_points is b.plane_points and a.region is b.region
+    assert not a.plane_points.flags.writeable
+    finite = np.isfinite(a.plane_points).all(axis=2)
+    assert np.allclose(a.plane_points[finite][:, 2], 0.0, atol=1e-5)   # on the floor

@@ -322,6 +322,7 @@ class FloorGeometry:
         region: pixels on the floor within the working distance and below ``max_height``.
         camera_xyz: the camera's position in the base frame.
         ray_hn: the rays' horizontal lengths (so ``ray_hn * ray_len`` is the range).
+        plane_points: RGB only, the cached H x W x 3 floor-plane points (else None).
     """
 
     rays: np.ndarray
@@ -330,6 +331,7 @@ class FloorGeometry:
     region: np.ndarray
     camera_xyz: np.ndarray
     ray_hn: np.ndarray
+    plane_points: np.ndarray | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -338,7 +340,7 @@ class FloorGeometry:
 
     def horizontal_range_at(self, flat: np.ndarray) -> np.ndarray:
         """Horizontal distance (m) from the camera of the pixels with these flat indices."""
-        return self.ray_hn.reshape(-1)[flat] * self.ray_len.reshape(-1)[flat]
+        return self.ray_hn.reshape(-1)[flat] * np.abs(self.ray_len.reshape(-1)[flat])
 
     def points_at(self, flat: np.ndarray) -> np.ndarray:
         """N x 3 base-frame points of the pixels with these flat (row-major) indices."""
@@ -367,9 +369,9 @@ def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
     rays = _pixel_rays_base(work.camera, T_base_cam)
     t = T_base_cam.t.astype(np.float32)
     if work.depth is None:
-        ray_len, height, region = _floor_plane_geometry(
-            rays, float(t[2]), params.max_height, params.max_distance)
-        return FloorGeometry(rays.dirs, ray_len, height, region, t, rays.hn)
+        ray_len, height, region, points = _floor_plane_geometry(
+            rays, tuple(t.tolist()), params.max_height, params.max_distance)
+        return FloorGeometry(rays.dirs, ray_len, height, region, t, rays.hn, points)
     ray_len = work.depth.astype(np.float32, copy=False)
     height = t[2] + rays.dz * ray_len
     region = _region(height, rays.hn2 * (ray_len * ray_len), params.max_height,
@@ -431,7 +433,8 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
     cam_h = float(t[2])
     keep = np.zeros(n, bool)
     # RGB only: every pixel on the floor plane (cached per mount), measured by its shape
-    plane_pts = None if has_depth else geo.points
+    plane_pts = None if has_depth else \
+        (geo.plane_points if geo.plane_points is not None else geo.points)
     for i in np.flatnonzero(big).tolist():
         if plane_pts is not None:
             x, y, bw, bh = (int(v) for v in stats[i, :4])
@@ -530,10 +533,19 @@ class _ComponentPixels:
 
     def points(self, i: int, most: int = MAX_COMPONENT_POINTS) -> np.ndarray:
         """Component ``i``'s valid base-frame points (N x 3, float32): all of them, or for a
-        large component an even sample of at most ``most`` (every k-th in image order)."""
+        large component an even sample of about ``most`` (every k-th in image order) plus
+        each row's first and last pixel, so that the sample spans the whole outline (a
+        stride alone can miss the last columns of every row and shrink the footprint)."""
         s, e = int(self.start[i]), int(self.start[i + 1])
+        v = self.valid[s:e]
         step = max(1, -(-(e - s) // most))
-        return self._geo.points_at(self.valid[s:e:step])
+        if step == 1:
+            return self._geo.points_at(v)
+        row = v // self._geo.ray_len.shape[1]
+        cut = np.flatnonzero(np.diff(row)) + 1          # first pixel of each new row
+        ends = np.concatenate(([0], cut, cut - 1, [len(v) - 1]))
+        pick = np.union1d(np.arange(0, len(v), step), ends)
+        return self._geo.points_at(v[pick])
 
     def height_percentile(self, i: int, q: float) -> float:
         """``np.percentile`` (linear) of component ``i``'s valid heights, by one partition."""
@@ -755,16 +767,19 @@ def _pixel_dirs(cam: CameraInfo, T_base_cam: Transform) -> np.ndarray:
 
 
 @lru_cache(maxsize=8)
-def _floor_plane_geometry(rays: _Rays, cam_z: float, max_height: float, max_distance: float
-                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """RGB only: (ray length, height, region) with every pixel on the floor plane; it depends
-    on the camera and its mount alone, so it is made once (read-only arrays)."""
-    ray_len = floor_ray_scale(rays.dz, cam_z).astype(np.float32)
-    height = np.float32(cam_z) + rays.dz * ray_len
+def _floor_plane_geometry(rays: _Rays, cam_t: tuple[float, float, float], max_height: float,
+                          max_distance: float
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """RGB only: (ray length, height, region, points) with every pixel on the floor plane;
+    it depends on the camera and its mount alone, so it is made once (read-only arrays)."""
+    t = np.asarray(cam_t, np.float32)
+    ray_len = floor_ray_scale(rays.dz, float(t[2])).astype(np.float32)
+    height = t[2] + rays.dz * ray_len
     region = _region(height, rays.hn2 * (ray_len * ray_len), max_height, max_distance)
-    for a in (ray_len, height, region):
+    points = t + rays.dirs * ray_len[..., None]
+    for a in (ray_len, height, region, points):
         a.setflags(write=False)
-    return ray_len, height, region
+    return ray_len, height, region, points
 
 
 def _component_blob(inside: np.ndarray, x: int, y: int, area: float,
