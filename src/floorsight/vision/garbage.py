@@ -56,9 +56,12 @@ class Candidate:
         height_m: how far it stands above the floor (95th percentile), or None.
         mean_bgr: mean colour.
         cue: what found it: ``bright``, ``dark``, ``colour``, ``height`` (or ``thesis``).
-        floor_xy: where the item is on the floor (base frame): the median of its own points
-            (for a standing item, not its mirror image on a glossy floor), or without depth
-            where :mod:`floorsight.vision.rgb_only` placed it; None when not known.
+        floor_xy: where the item is on the floor (base frame): with depth the median of its
+            own points (for a standing item, not its mirror image on a glossy floor), which
+            :func:`~floorsight.mapping.localise.localise` then moves back by half a tall
+            item's height (its near face); without depth where
+            :mod:`floorsight.vision.rgb_only` placed it, that shift included; None when not
+            known.
     """
 
     blob: Blob
