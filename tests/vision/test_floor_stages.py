@@ -145,3 +145,22 @@ def test_rgb_only_geometry_is_made_once_per_mount():
     assert not a.plane_points.flags.writeable
     finite = np.isfinite(a.plane_points).all(axis=2)
     assert np.allclose(a.plane_points[finite][:, 2], 0.0, atol=1e-5)   # on the floor
+
+
+def test_mirror_images_are_judged_on_the_right_side_of_a_sight_line_across_pi():
+    """A standing item straight behind the base (its sight line straddles +-pi) drops the
+    flat blob in front of it on the same line of sight, and no flat blob elsewhere."""
+    from floorsight.vision.blobs import Blob
+
+    def flat(x: float, y: float) -> fg.Candidate:
+        blob = Blob(10.0, 0.0, 0.0, (0, 0, 1, 1), np.zeros((1, 2), np.int32))
+        return fg.Candidate(blob, (0.0, 0.0, 0.0), "bright", np.array([[x, y, 0.0]] * 3),
+                            0.05, 0.05, 0.0, (x, y))
+
+    d = np.array([[-1.5, 0.01], [-1.5, -0.01]])             # the item, 1.5 m behind
+    sight = [fg._sight_line(np.column_stack([d, [0.05, 0.05]]), np.zeros(2))]
+    assert sight[0][2] - sight[0][1] < 0.1                   # not a whole-circle span
+    mirror, beside = flat(-1.3, 0.0), flat(-1.3, 0.8)
+    kept, dropped = fg._drop_mirror_images([mirror, beside], sight, np.zeros(2),
+                                           fg.FloorParams())
+    assert dropped == 1 and kept == [beside]

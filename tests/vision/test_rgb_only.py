@@ -203,3 +203,23 @@ def test_rgb_only_params_are_checked_and_load_from_yaml_keys():
     assert p.floor.rgb_only.mirror_ratio == 0.6 and p.floor.rgb_only.min_width == 0.01
     with pytest.raises(ConfigError, match=r"floor\.rgb_only\.top_touch"):
         garbage_params_from_dict({"floor": {"rgb_only": {"top_touch": 2.0}}}, "p.yaml")
+
+
+@pytest.mark.parametrize("yaw", [0.0, math.pi / 2, math.pi])
+def test_a_standing_item_is_measured_whichever_way_the_camera_looks(yaw):
+    """Bearings are made contiguous: a camera looking backwards (its view straddling +-pi)
+    measures a can as it does looking forwards (it was rejected as a line)."""
+    from floorsight.geometry.transform import R_LINK_OPTICAL, rpy_to_matrix
+    from floorsight.vision.rgb_only import FloorLimits, floor_rays, standing_box_mask
+
+    cam = CameraInfo.from_fov(200, 150, np.deg2rad(60))
+    mount = Transform(rpy_to_matrix(0, 0, yaw) @ R_LINK_OPTICAL, np.array([0.0, 0.0, 0.1]))
+    dirs, points = floor_rays(cam, mount)
+    region = np.isfinite(points[..., 0]) & (np.hypot(points[..., 0], points[..., 1]) < 2.8)
+    centre = (math.cos(yaw), math.sin(yaw))
+    box = standing_box_mask(cam, mount, centre, 0.06, 0.10)
+    m = measure_component(box, 0, 0, points, dirs, region, mount.t, cam.K[0, 0],
+                          FloorLimits())
+    assert m.rejected is None and m.standing
+    assert math.hypot(m.position[0] - centre[0], m.position[1] - centre[1]) < 0.05
+    assert 0.04 < m.width_m < 0.09

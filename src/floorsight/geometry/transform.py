@@ -30,6 +30,22 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+def contiguous_bearings(b: np.ndarray) -> np.ndarray:
+    """The bearings (rad) of one object's points made contiguous around their circular
+    mean, so that their min and max bound the object even when it straddles +-pi (a camera
+    looking backwards): the result may leave [-pi, pi).
+
+    Example:
+        >>> [round(float(v), 2) for v in contiguous_bearings(np.array([3.1, -3.1]))]
+        [3.1, 3.18]
+    """
+    b = np.asarray(b, np.float64)
+    if len(b) == 0:
+        return b
+    ref = math.atan2(float(np.sin(b).mean()), float(np.cos(b).mean()))
+    return ref + (b - ref + math.pi) % (2 * math.pi) - math.pi
+
+
 def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """Rotation matrix of fixed-axis roll (x), pitch (y), yaw (z): R = Rz(yaw) Ry(pitch) Rx(roll).
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from floorsight.errors import InvalidImageError, InvalidParameterError
 from floorsight.geometry.camera import floor_ray_scale, pixel_rays
-from floorsight.geometry.transform import Transform
+from floorsight.geometry.transform import Transform, contiguous_bearings, wrap_angle
 from floorsight.types import CameraInfo
 from floorsight.vision import rgb_only
 from floorsight.vision.blobs import Blob, find_blobs
@@ -799,7 +799,7 @@ def _component_blob(inside: np.ndarray, x: int, y: int, area: float,
 def _sight_line(body: np.ndarray, camera_xy: np.ndarray) -> tuple[float, float, float]:
     """(nearest range, min bearing, max bearing) of a standing item's points."""
     d = body[:, :2] - camera_xy
-    b = np.arctan2(d[:, 1], d[:, 0])
+    b = contiguous_bearings(np.arctan2(d[:, 1], d[:, 0]))
     return float(np.hypot(d[:, 0], d[:, 1]).min()), float(b.min()), float(b.max())
 
 
@@ -821,8 +821,8 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
                 np.median(c.points_base[:, :2], axis=0)
             dx, dy = float(fxy[0] - camera_xy[0]), float(fxy[1] - camera_xy[1])
             r, b = math.hypot(dx, dy), math.atan2(dy, dx)
-            if any(lo - 0.02 <= b <= hi + 0.02 and r_s - 0.45 <= r < r_s + 0.02
-                   for r_s, lo, hi in standing):
+            if any(lo - 0.02 <= _near(b, (lo + hi) / 2) <= hi + 0.02
+                   and r_s - 0.45 <= r < r_s + 0.02 for r_s, lo, hi in standing):
                 dropped += 1
                 continue
         keep.append(c)
@@ -842,6 +842,12 @@ def _flat_nonzero(mask: np.ndarray) -> np.ndarray:
         return np.zeros(0, np.int64)
     xy = xy.reshape(-1, 2).astype(np.int64)
     return xy[:, 1] * mask.shape[1] + xy[:, 0]
+
+
+def _near(angle: float, ref: float) -> float:
+    """``angle`` plus a multiple of 2 pi, within pi of ``ref`` (sight lines may leave
+    [-pi, pi): :func:`~floorsight.geometry.transform.contiguous_bearings`)."""
+    return ref + wrap_angle(angle - ref)
 
 
 def _median(v: np.ndarray) -> float:

@@ -53,7 +53,7 @@ from typing import Protocol
 import numpy as np
 
 from floorsight.geometry.camera import floor_ray_scale, pixel_rays, project
-from floorsight.geometry.transform import Transform
+from floorsight.geometry.transform import Transform, contiguous_bearings
 from floorsight.types import CameraInfo
 
 __all__ = [
@@ -299,7 +299,7 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     vs, us = np.nonzero(inside)
     vs, us = vs + y0, us + x0
     d = dirs[vs, us]
-    bearing = np.arctan2(d[:, 1], d[:, 0])
+    bearing = contiguous_bearings(np.arctan2(d[:, 1], d[:, 0]))   # even looking backwards
     fp = points[vs, us]
     ok = np.isfinite(fp).all(axis=1)
     rng = np.hypot(fp[:, 0] - cam_xy[0], fp[:, 1] - cam_xy[1])
