@@ -50,6 +50,14 @@ def wait_for(cond: Callable[[], bool], timeout: float, what: str, poll: float = 
     raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
+def _die_with_parent() -> None:
+    """In the child: SIGTERM when the test process dies, even killed (Linux prctl
+    PR_SET_PDEATHSIG), so an interrupted run leaves no roscore or node eating a core."""
+    import ctypes
+
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
+
+
 class Processes:
     """The processes a test started; stopped exactly, by process group."""
 
@@ -61,7 +69,7 @@ class Processes:
     def start(self, name: str, *argv: str) -> subprocess.Popen:
         log = open(self.logdir / f"{name}.log", "w")  # noqa: SIM115
         p = subprocess.Popen(list(argv), env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                             start_new_session=True)
+                             start_new_session=True, preexec_fn=_die_with_parent)
         self.procs.append(p)
         return p
 
