@@ -113,11 +113,32 @@ def main(argv: list[str] | None = None) -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     quiet_libraries()
     try:
-        reject_empty_paths(list(sys.argv[1:] if argv is None else argv))
-        app(args=argv, prog_name="floorsight")
-    except FloorsightError as err:
-        print(f"floorsight: error: {err}", file=sys.stderr)
-        sys.exit(2)
+        try:
+            reject_empty_paths(list(sys.argv[1:] if argv is None else argv))
+            app(args=argv, prog_name="floorsight")
+        except FloorsightError as err:
+            print(f"floorsight: error: {err}", file=sys.stderr)
+            sys.exit(2)
+    except SystemExit as done:
+        _exit_past_the_window(done)
+        raise
+
+
+def _exit_past_the_window(done: SystemExit) -> None:
+    """After a run that opened MuJoCo's window, end the process now, with the run's exit
+    code: the viewer's own teardown at interpreter shutdown can crash with SIGSEGV
+    (:data:`floorsight.sim.viewer.WINDOW_OPENED`). Everything the run writes is written and
+    closed by then; only stdio and logging are left to flush."""
+    viewer = sys.modules.get("floorsight.sim.viewer")
+    if viewer is None or not getattr(viewer, "WINDOW_OPENED", False):
+        return
+    code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+    if isinstance(done.code, str):
+        print(done.code, file=sys.stderr)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    logging.shutdown()
+    os._exit(code)
 
 
 if __name__ == "__main__":

@@ -25,12 +25,20 @@ Example:
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from floorsight.errors import FloorsightError
 from floorsight.sim.simulator import SimStep, Simulator
+
+WINDOW_OPENED = False
+"""Whether this process opened MuJoCo's window. MuJoCo's passive viewer can crash the
+process with SIGSEGV while Python shuts down (its GLFW window torn down after the
+interpreter's state: mujoco issues #790, #1265; seen here in about one run in five under
+Xvfb, with the run's files all written); the CLI then ends the process at once instead
+(:func:`floorsight.cli.main.main`)."""
 
 # GLFW key codes, as the viewer's key callback receives them.
 KEY_SPACE, KEY_A, KEY_D, KEY_S, KEY_W, KEY_X = 32, 65, 68, 83, 87, 88
@@ -128,6 +136,8 @@ class SimViewer:
                 show_right_ui=False)
         except Exception as err:
             raise ViewerUnavailableError(f"cannot open the simulator window: {err}") from err
+        global WINDOW_OPENED
+        WINDOW_OPENED = True
         import mujoco
 
         with self.handle.lock():    # follow the robot from behind (azimuth 0: along +x)
@@ -169,8 +179,13 @@ class SimViewer:
                                    mujoco.mjtGridPos.mjGRID_TOPLEFT, text, ""))
 
     def close(self) -> None:
-        """Close the window."""
+        """Close the window, and wait (up to 5 s) until MuJoCo's viewer thread has let go
+        of it: a process that exits while that thread still tears the GLFW window down dies
+        with SIGSEGV (mujoco issues #790, #1265; seen here under Xvfb after a run)."""
         self.handle.close()
+        deadline = time.monotonic() + 5.0
+        while self.handle.is_running() and time.monotonic() < deadline:
+            time.sleep(0.02)
 
     def __enter__(self) -> SimViewer:
         return self
