@@ -223,6 +223,13 @@ def test_a_malformed_frame_never_wedges_the_detector(nodes):
         assert counts()["bad_messages"] == {} and counts()["images"] == 31, counts()
     finally:
         master.setParam("/use_sim_time", True)
+        # This process's latched /tf_static (map -> base_footprint) would otherwise live
+        # until the broadcaster is garbage-collected, and a later test's rosbag record on
+        # the same roscore would record it: base_footprint with two parents.
+        for pub in (locals().get("static"), locals().get("img_pub"), locals().get("info_pub")):
+            p = getattr(pub, "pub_tf", pub)
+            if p is not None:
+                p.unregister()
 
 
 def test_floorsight_bags_replay_like_recorded_ones(nodes, tmp_path):
