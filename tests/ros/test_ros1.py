@@ -9,7 +9,7 @@ import threading
 import numpy as np
 import pytest
 
-from tests.ros.conftest import HAVE_ROS, WHY, wait_for
+from tests.ros.conftest import HAVE_ROS, WHY, driving, wait_for
 
 pytestmark = [pytest.mark.skipif(not HAVE_ROS, reason=WHY), pytest.mark.integration]
 
@@ -79,8 +79,7 @@ def test_sim_bridge_and_line_follower_drive_along_the_line(nodes):
 
 
 def test_garbage_detector_markers_lie_on_true_items_and_a_bag_gives_the_same(nodes, tmp_path):
-    import rospy
-    from geometry_msgs.msg import PoseArray, Twist
+    from geometry_msgs.msg import PoseArray
     from nav_msgs.msg import Odometry
     from visualization_msgs.msg import MarkerArray
 
@@ -115,38 +114,27 @@ def test_garbage_detector_markers_lie_on_true_items_and_a_bag_gives_the_same(nod
     wait_for(lambda: any(n.startswith("/record") for n in camera_listeners())
              and "/garbage_detector" in camera_listeners(), 60,
              "rosbag record and garbage_detector to subscribe to the camera")
-    pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
-    drive = Twist()
-    drive.linear.x = 0.25
-    # Wall-clock publishing: each test's simulator restarts the ROS clock, and a
-    # rospy.Timer on sim time stalls when time moves backwards.
-    stop = threading.Event()
-
-    def publish() -> None:
-        while not stop.wait(0.1):
-            pub.publish(drive)
-
-    threading.Thread(target=publish, daemon=True).start()
     try:
-        def added() -> list:
-            last = markers.last
-            return [] if last is None else [m for m in last.markers if m.action == m.ADD]
+        # wall-clock publishing: each test's simulator restarts the ROS clock
+        with driving("/cmd_vel", 0.25):
+            def added() -> list:
+                last = markers.last
+                return [] if last is None else [m for m in last.markers if m.action == m.ADD]
 
-        wait_for(lambda: len(added()) >= 3, 150, "three confirmed garbage markers")
-        assert markers.msgs[0].markers[0].action == 3          # DELETEALL when it starts
-        ids = [m.id for m in added()]
-        assert len(set(ids)) == len(ids)
-        for m in added():
-            d = np.min(np.hypot(truth[:, 0] - m.pose.position.x,
-                                truth[:, 1] - m.pose.position.y))
-            assert d < 0.10, f"marker {m.id} is {d:.2f} m from the nearest true item"
-        live = [(p.position.x, p.position.y) for p in poses.last.poses]
-        # Record on for another metre of driving, so that the bag holds every sighting the
-        # live detector had when it confirmed those items, and more.
-        x0 = odom.last.pose.pose.position.x
-        wait_for(lambda: odom.last.pose.pose.position.x > x0 + 1.0, 60, "1 m more driving")
+            wait_for(lambda: len(added()) >= 3, 150, "three confirmed garbage markers")
+            assert markers.msgs[0].markers[0].action == 3          # DELETEALL when it starts
+            ids = [m.id for m in added()]
+            assert len(set(ids)) == len(ids)
+            for m in added():
+                d = np.min(np.hypot(truth[:, 0] - m.pose.position.x,
+                                    truth[:, 1] - m.pose.position.y))
+                assert d < 0.10, f"marker {m.id} is {d:.2f} m from the nearest true item"
+            live = [(p.position.x, p.position.y) for p in poses.last.poses]
+            # Record on for another metre of driving, so that the bag holds every sighting the
+            # live detector had when it confirmed those items, and more.
+            x0 = odom.last.pose.pose.position.x
+            wait_for(lambda: odom.last.pose.pose.position.x > x0 + 1.0, 60, "1 m more driving")
     finally:
-        stop.set()
         for s in (markers, poses, odom):
             s.close()
     nodes.stop(detector)                      # SIGINT: the node writes its results files

@@ -189,12 +189,14 @@ def test_a_malformed_frame_never_wedges_the_detector(nodes):
 
     master = rosgraph.Master("/pytest")
     master.setParam("/use_sim_time", False)
+    publishers: list = []
     try:
         nodes.node("garbage_detector", "_use_depth:=false")
         diag = Latest("/garbage_detector/diagnostics", String)
         img_pub = rospy.Publisher("/camera/rgb/image_raw", Image, queue_size=40)
         info_pub = rospy.Publisher("/camera/rgb/camera_info", CameraInfoMsg, queue_size=40)
         static = tf2_ros.StaticTransformBroadcaster()
+        publishers += [img_pub, info_pub, static.pub_tf]
         mount = mount_from_height_pitch(0.45, 0.6)
         static.sendTransform([
             convert.transform_msg(0, "map", "base_footprint", Transform.identity()),
@@ -226,10 +228,8 @@ def test_a_malformed_frame_never_wedges_the_detector(nodes):
         # This process's latched /tf_static (map -> base_footprint) would otherwise live
         # until the broadcaster is garbage-collected, and a later test's rosbag record on
         # the same roscore would record it: base_footprint with two parents.
-        for pub in (locals().get("static"), locals().get("img_pub"), locals().get("info_pub")):
-            p = getattr(pub, "pub_tf", pub)
-            if p is not None:
-                p.unregister()
+        for pub in publishers:
+            pub.unregister()
 
 
 def test_floorsight_bags_replay_like_recorded_ones(nodes, tmp_path):

@@ -764,11 +764,6 @@ def _pixel_rays_base(cam: CameraInfo, T_base_cam: Transform) -> _Rays:
     return _pixel_rays_cached(key)
 
 
-def _pixel_dirs(cam: CameraInfo, T_base_cam: Transform) -> np.ndarray:
-    """Each pixel's ray direction in the base frame (H x W x 3, optical z = 1)."""
-    return _pixel_rays_base(cam, T_base_cam).dirs
-
-
 @lru_cache(maxsize=8)
 def _floor_plane_geometry(rays: _Rays, cam_t: tuple[float, float, float], max_height: float,
                           max_distance: float
