@@ -105,3 +105,47 @@ def test_save_load_and_exports(tmp_path):
     (tmp_path / "bad.json").write_text(json.dumps({"items": [{"id": 1}]}))
     with pytest.raises(ConfigError, match=r"bad\.json: not a floorsight garbage map"):
         load_garbage_map(tmp_path / "bad.json")
+
+
+def rgb_det(x: float, y: float, stamp: int, view: tuple[float, float], sigma: float
+            ) -> Detection:
+    """A floor-plane (RGB-only) sighting with the given position sigma."""
+    return Detection(stamp, x, y, np.eye(2) * sigma**2 / 2, (0, 0, 5, 5), (2.0, 2.0), 25.0,
+                     (200.0, 200.0, 200.0), "paper", 0.5, view)
+
+
+def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.0,
+                       steps: int = 80, seed: int = 0) -> None:
+    """Drive 1.6 m towards an item at (x, 0.4), its sightings as noisy as ``sigma`` (an
+    RGB-only camera at a grazing angle); ``drift`` moves it per metre driven."""
+    rng = np.random.default_rng(seed)
+    for k in range(steps):
+        robot_x = -1.0 + 0.02 * k
+        sx = x + drift * (robot_x + 1.0) + rng.normal(0, sigma / 2**0.5)
+        sy = 0.4 + rng.normal(0, sigma / 2**0.5)
+        gm.update([rgb_det(sx, sy, k * 66_000_000, (robot_x, 0.0), sigma)], k * 66_000_000)
+
+
+def test_noisy_sightings_of_a_still_item_are_confirmed_by_their_own_noise():
+    """Sightings scattered by 6 cm (their covariance says so) are one still item; judged
+    by the fixed 5 cm spread and 6 cm vote window they were never confirmed."""
+    gm = GarbageMap()
+    drive_past_noisily(gm, 1.5, sigma=0.06)
+    items = gm.items()
+    assert len(items) == 1 and np.hypot(items[0].x - 1.5, items[0].y - 0.4) < 0.05
+    strict = GarbageMap(MapParams(noise_sigmas=1e-6))     # the fixed limits alone
+    drive_past_noisily(strict, 1.5, sigma=0.06)
+    assert strict.items() == []
+
+
+def test_noisy_sightings_that_drift_with_the_robot_are_not_confirmed():
+    """A mirror image that slides 0.5 m per metre driven stays unconfirmed, however noisy
+    its sightings: the window reaches back until the drift shows above the noise."""
+    gm = GarbageMap()
+    drive_past_noisily(gm, 0.5, sigma=0.06, drift=0.5)
+    assert gm.items() == []
+
+
+def test_noise_sigmas_is_checked():
+    with pytest.raises(ValueError, match="noise_sigmas"):
+        MapParams(noise_sigmas=0.0)

@@ -48,3 +48,22 @@ def test_rgb_only_uses_the_floor_ray_with_lower_confidence():
     c = blob_candidate(29, 21)   # the image centre: the ray at 45 degrees down
     d = localise([c], CAM, T_down, Transform.identity(), 0, None)[0]
     assert d.x == pytest.approx(0.5, abs=0.03) and d.confidence < 0.8
+
+
+def test_rgb_only_range_sigma_follows_the_rows_floor_span():
+    """Without depth the range is as good as one work-image row of floor: (r^2 + h^2) / (h f),
+    so it grows with the square of the range and shrinks with the camera's height."""
+    cam = CameraInfo.from_fov(424, 318, np.deg2rad(62.2))
+    f = float(cam.K[1, 1])
+
+    def range_sigma(height: float, r: float) -> float:
+        mount = Transform(R_LINK_OPTICAL, np.array([0.0, 0.0, height]))
+        c = Candidate(blob_candidate(29, 20).blob, (200.0, 200.0, 200.0), "bright",
+                      floor_xy=(r, 0.0))
+        d = localise([c], cam, mount, Transform.identity(), 1)[0]
+        return float(np.sqrt(d.cov[0, 0]))          # along the line of sight (+x)
+
+    for h, r in ((0.1, 1.0), (0.1, 2.0), (0.45, 2.0)):
+        assert range_sigma(h, r) == pytest.approx(0.01 + (r * r + h * h) / (h * f), rel=1e-6)
+    assert range_sigma(0.1, 2.0) > 3 * range_sigma(0.1, 1.0)
+    assert range_sigma(0.45, 2.0) < range_sigma(0.1, 2.0) / 3

@@ -223,3 +223,22 @@ def test_a_standing_item_is_measured_whichever_way_the_camera_looks(yaw):
     assert m.rejected is None and m.standing
     assert math.hypot(m.position[0] - centre[0], m.position[1] - centre[1]) < 0.05
     assert 0.04 < m.width_m < 0.09
+
+
+def test_an_item_near_the_working_distance_is_seen_whole():
+    """The floor is searched to ``search_distance`` (3.5 m), beyond the working distance
+    (2.8 m): a can 2.3 m in front of a level camera 10 cm up, with its mirror image, is
+    placed by its contact. Searched only to the working distance, the region cut it below
+    its top and it was lost (cut by distance)."""
+    cam, mount = PI_CAM, PI_MOUNT
+    centre = (2.3, 0.1)
+    img, _ = item_with_reflection(cam, mount, centre, attached=True)
+    img = cv2.GaussianBlur(img, (3, 3), 0)
+    seg = segment_floor(img, cam, mount, None, FloorParams())
+    assert len(seg.candidates) == 1, seg.rejected
+    xy = seg.candidates[0].floor_xy
+    assert xy is not None and math.hypot(xy[0] - centre[0], xy[1] - centre[1]) < 0.06
+    short = FloorParams(rgb_only=RgbOnlyParams(search_distance=2.8))
+    assert segment_floor(img, cam, mount, None, short).candidates == []
+    with pytest.raises(ValueError, match="search_distance"):
+        RgbOnlyParams(search_distance=0.0)

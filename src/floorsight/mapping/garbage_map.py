@@ -38,7 +38,27 @@ from floorsight.mapping.occupancy import OccupancyGrid
 
 @dataclass(frozen=True)
 class MapParams:
-    """How detections are fused (metres, seconds)."""
+    """How detections are fused (metres, seconds).
+
+    Attributes:
+        gate_m: a detection joins the nearest track within this distance.
+        confirm_sightings: sightings a track needs before it is confirmed ...
+        min_travel_m: ... from viewpoints at least this far apart ...
+        max_spread_m: ... with its sightings' RMS distance from their mean at most this ...
+        max_drift_ratio: ... and moving less than this per metre the viewpoint moved.
+        window, window_travel_m, max_window_drift: the moving vote: over the latest
+            ``window`` sightings (viewpoints at least ``window_travel_m`` apart) the
+            sightings moved more than ``max_window_drift`` per metre the robot moved.
+        stale_s: unconfirmed tracks not seen for this long are dropped.
+        merge_m: confirmed items closer than this are one item.
+        max_history: sightings kept per track.
+        noise_sigmas: the spread and the moving vote allow for the sightings' own noise
+            (their covariance): the spread may be this many times their RMS position
+            sigma, and the vote's window reaches back until a drift at its ratio would
+            move them this many sigmas. With depth (sigma ~2 cm) the fixed limits rule;
+            RGB-only positions at a grazing angle (sigma 5-10 cm at 1.5-2 m) would
+            otherwise never be confirmed, or be voted moving by their noise.
+    """
 
     gate_m: float = 0.15
     confirm_sightings: int = 4
@@ -51,10 +71,11 @@ class MapParams:
     stale_s: float = 3.0
     merge_m: float = 0.15
     max_history: int = 200
+    noise_sigmas: float = 2.0
 
     def __post_init__(self) -> None:
         for name in ("gate_m", "min_travel_m", "max_spread_m", "max_drift_ratio",
-                     "window_travel_m", "max_window_drift", "stale_s"):
+                     "window_travel_m", "max_window_drift", "stale_s", "noise_sigmas"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v}: must be a finite number > 0")
@@ -84,7 +105,7 @@ class GarbageItem:
     colour_bgr: tuple[float, float, float] = (0.0, 0.0, 0.0)
     size_m: tuple[float, float] | None = None
     height_m: float | None = None
-    history: list[tuple[float, float, float, float]] = field(default_factory=list)
+    history: list[tuple[float, float, float, float, float]] = field(default_factory=list)
 
     @property
     def kind(self) -> str:
@@ -185,7 +206,8 @@ class GarbageMap:
             t.size_m = (d.length_m, d.width_m)
         if d.height_m is not None:
             t.height_m = d.height_m
-        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1]))
+        sigma = math.sqrt(max(0.0, float(d.cov[0, 0] + d.cov[1, 1])))
+        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma))
         if len(t.history) > self.params.max_history:
             t.history.pop(0)
         self._check_motion(t)
@@ -196,8 +218,18 @@ class GarbageMap:
         if len(t.history) < p.window or t.confirmed:
             return
         h = np.array(t.history[-p.window:])
-        view = h[:, 2:]
-        if float(np.linalg.norm(view.max(axis=0) - view.min(axis=0))) < p.window_travel_m:
+        # a noisy track's window reaches back until a real drift would show above its noise
+        need = max(p.window_travel_m,
+                   p.noise_sigmas * _rms(h[:, 4]) / p.max_window_drift)
+        if need > p.window_travel_m:
+            full = np.array(t.history)
+            gone = np.hypot(*(full[:, 2:4] - full[-1, 2:4]).T)
+            far = np.flatnonzero(gone >= need)
+            if len(far) == 0:
+                return
+            h = full[min(int(far[-1]), len(full) - p.window):]
+        view = h[:, 2:4]
+        if float(np.linalg.norm(view.max(axis=0) - view.min(axis=0))) < need:
             return
         if _drift_ratio(h[:, :2], view) > p.max_window_drift:
             t.moving_votes += 1
@@ -209,14 +241,16 @@ class GarbageMap:
         if t.sightings < p.confirm_sightings or t.moving:
             return False
         h = np.array(t.history)
-        pos, view = h[:, :2], h[:, 2:]
+        pos, view = h[:, :2], h[:, 2:4]
         travel = float(np.linalg.norm(view.max(axis=0) - view.min(axis=0)))
-        if travel < p.min_travel_m:
+        noise = p.noise_sigmas * _rms(h[:, 4])
+        # far enough for a drift at the limit ratio to show above the sightings' noise
+        if travel < max(p.min_travel_m, noise / p.max_drift_ratio):
             return False
         if _drift_ratio(pos, view) > p.max_drift_ratio:
             return False
         spread = float(np.sqrt(np.mean(np.sum((pos - pos.mean(axis=0)) ** 2, axis=1))))
-        return spread <= p.max_spread_m
+        return spread <= max(p.max_spread_m, noise)
 
     def _merge(self) -> None:
         conf = sorted((t for t in self._tracks if t.confirmed), key=lambda t: t.id)
@@ -328,6 +362,10 @@ def _inv2(m: np.ndarray) -> np.ndarray:
     if det == 0.0 or not math.isfinite(det):
         return np.linalg.inv(m)          # raises LinAlgError as before
     return np.array([[d / det, -b / det], [-c / det, a / det]])
+
+
+def _rms(v: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(v * v)))
 
 
 def _drift_ratio(pos: np.ndarray, view: np.ndarray) -> float:

@@ -373,7 +373,8 @@ def floor_geometry(work: WorkImage, T_base_cam: Transform, params: FloorParams
     t = T_base_cam.t.astype(np.float32)
     if work.depth is None:
         ray_len, height, region, points = _floor_plane_geometry(
-            rays, tuple(t.tolist()), params.max_height, params.max_distance)
+            rays, tuple(t.tolist()), params.max_height,
+            max(params.max_distance, params.rgb_only.search_distance))
         return FloorGeometry(rays.dirs, ray_len, height, region, t, rays.hn, points)
     ray_len = work.depth.astype(np.float32, copy=False)
     height = t[2] + rays.dz * ray_len

@@ -101,6 +101,11 @@ class RgbOnlyParams:
         mirror_gap: a standing blob with image rows more than 1 / ``mirror_ratio`` times
             brighter than itself this many rows or fewer above its top is the detached
             reflection of what stands there.
+        search_distance: the floor is searched this far (m), beyond the working distance:
+            a standing item near the working distance is then seen whole, and a far
+            item's mirror image (which a low camera sees on the floor far in front of
+            the item) is seen together with the item and cut by the item's contact;
+            items still count only within ``max_distance``.
     """
 
     compact_ratio: float = 1.15
@@ -114,6 +119,7 @@ class RgbOnlyParams:
     min_rows: int = 4
     column_share: float = 0.25
     min_width: float = 0.02
+    search_distance: float = 3.5
 
     def __post_init__(self) -> None:
         for name in ("compact_ratio", "stretch"):
@@ -136,6 +142,8 @@ class RgbOnlyParams:
             raise ValueError(f"column_share = {self.column_share}: allowed 0-1")
         if not 2 <= self.min_rows <= 100:
             raise ValueError(f"min_rows = {self.min_rows}: allowed 2-100")
+        if not (math.isfinite(self.search_distance) and self.search_distance > 0):
+            raise ValueError(f"search_distance = {self.search_distance}: must be > 0 m")
         if not 1 <= self.mirror_gap <= 50:
             raise ValueError(f"mirror_gap = {self.mirror_gap}: allowed 1-50")
 
