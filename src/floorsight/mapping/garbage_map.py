@@ -6,7 +6,8 @@ given its id (1, 2, 3 … in order of confirmation, never reused), when it has b
 ``confirm_sightings`` times from viewpoints at least ``min_travel_m`` apart while staying put:
 things that move across the floor as the robot moves (lamp reflections on a glossy floor
 drift at about 0.9 m per metre the robot drives) are voted 'moving', over a sliding window of
-sightings, and never confirmed. Unconfirmed tracks not seen for
+sightings, and never confirmed. Noisy sightings (RGB only, at a grazing angle) are judged
+against their own covariance (``MapParams.noise_sigmas``). Unconfirmed tracks not seen for
 ``stale_s`` are dropped; confirmed items closer than ``merge_m`` are merged (older id,
 better-seen position).
 
@@ -42,10 +43,10 @@ class MapParams:
 
     Attributes:
         gate_m: a detection joins the nearest track within this distance.
-        confirm_sightings: sightings a track needs before it is confirmed ...
-        min_travel_m: ... from viewpoints at least this far apart ...
-        max_spread_m: ... with its sightings' RMS distance from their mean at most this ...
-        max_drift_ratio: ... and moving less than this per metre the viewpoint moved.
+        confirm_sightings, min_travel_m, max_spread_m, max_drift_ratio: a track is
+            confirmed after this many sightings from viewpoints at least ``min_travel_m``
+            apart, with their RMS distance from their mean at most ``max_spread_m`` and
+            moving less than ``max_drift_ratio`` per metre the viewpoint moved.
         window, window_travel_m, max_window_drift: the moving vote: over the latest
             ``window`` sightings (viewpoints at least ``window_travel_m`` apart) the
             sightings moved more than ``max_window_drift`` per metre the robot moved.
@@ -54,8 +55,9 @@ class MapParams:
         max_history: sightings kept per track.
         noise_sigmas: the spread and the moving vote allow for the sightings' own noise
             (their covariance): the spread may be this many times their RMS position
-            sigma, and the vote's window reaches back until a drift at its ratio would
-            move them this many sigmas. With depth (sigma ~2 cm) the fixed limits rule;
+            sigma, the confirmation travel must be long enough for a drift at
+            ``max_drift_ratio`` to move them that much, and the vote's window reaches
+            back until a drift at its ratio would. With depth (sigma ~2 cm) the fixed limits rule;
             RGB-only positions at a grazing angle (sigma 5-10 cm at 1.5-2 m) would
             otherwise never be confirmed, or be voted moving by their noise.
     """
