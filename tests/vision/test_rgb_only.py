@@ -26,6 +26,7 @@ from floorsight.vision.rgb_only import (
     floor_rays,
     measure_component,
     standing_box_mask,
+    without_dark_mirror,
     without_mirror_image,
 )
 
@@ -242,3 +243,46 @@ def test_an_item_near_the_working_distance_is_seen_whole():
     assert segment_floor(img, cam, mount, None, short).candidates == []
     with pytest.raises(ValueError, match="search_distance"):
         RgbOnlyParams(search_distance=0.0)
+
+
+def dark_item_with_reflection(cam: CameraInfo, mount: Transform, centre: tuple[float, float]
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """A dark box 2.6 cm tall on a lighter floor, with its reflection below it: about as
+    dark as the box, but a blend of the box and the floor (brighter, bluer)."""
+    box = standing_box_mask(cam, mount, centre, 0.1, 0.026)
+    ys = np.nonzero(box.any(axis=1))[0]
+    top, bottom = int(ys.min()), int(ys.max())
+    img = np.full((*box.shape, 3), 88, np.uint8)
+    img[box] = (12, 17, 25)
+    mirror = np.zeros_like(box)
+    for r in range(top, bottom + 1):
+        rr = 2 * bottom + 1 - r
+        if rr < box.shape[0]:
+            mirror[rr] = box[r]
+    img[mirror & ~box] = (26, 26, 30)
+    return img, box | mirror
+
+
+@pytest.mark.parametrize("distance", [1.0, 1.4, 1.8])
+def test_a_dark_items_reflection_is_cut_off_by_its_colour(distance):
+    """A dark item's mirror image is as dark as the item, so the flipped-and-dimmer test
+    cannot find it; it is told by the step in colour down the blob. Left on, it put the
+    item 20-30 cm too near (the mirror's bottom taken for the contact)."""
+    cam, mount = PI_CAM, PI_MOUNT
+    centre = (distance, 0.05)
+    img, mask = dark_item_with_reflection(cam, mount, centre)
+    m = measure(mask, cam, mount, img)
+    assert m.rejected is None and m.standing
+    assert float(np.hypot(*(m.position - np.array(centre)))) < 0.06
+    off = FloorLimits(rgb_only=RgbOnlyParams(dark_mirror_step=1e6))    # no colour split
+    m_off = measure(mask, cam, mount, img, off)
+    assert m_off.rejected is not None or \
+        float(np.hypot(*(m_off.position - np.array(centre)))) > 0.12
+
+
+def test_a_uniform_dark_blob_is_not_split():
+    m = np.ones((10, 3), bool)
+    box = np.full((10, 3, 3), 20, np.uint8)
+    assert without_dark_mirror(m, box, RgbOnlyParams()) is m
+    with pytest.raises(ValueError, match="dark_mirror_fit"):
+        RgbOnlyParams(dark_mirror_fit=1.5)

@@ -64,6 +64,7 @@ __all__ = [
     "floor_rays",
     "measure_component",
     "standing_box_mask",
+    "without_dark_mirror",
     "without_mirror_image",
 ]
 
@@ -120,6 +121,8 @@ class RgbOnlyParams:
     column_share: float = 0.25
     min_width: float = 0.02
     search_distance: float = 3.5
+    dark_mirror_step: float = 8.0
+    dark_mirror_fit: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("compact_ratio", "stretch"):
@@ -142,6 +145,10 @@ class RgbOnlyParams:
             raise ValueError(f"column_share = {self.column_share}: allowed 0-1")
         if not 2 <= self.min_rows <= 100:
             raise ValueError(f"min_rows = {self.min_rows}: allowed 2-100")
+        if not (math.isfinite(self.dark_mirror_fit) and 0 <= self.dark_mirror_fit <= 1):
+            raise ValueError(f"dark_mirror_fit = {self.dark_mirror_fit}: allowed 0-1")
+        if not (math.isfinite(self.dark_mirror_step) and self.dark_mirror_step >= 0):
+            raise ValueError(f"dark_mirror_step = {self.dark_mirror_step}: must be >= 0")
         if not (math.isfinite(self.search_distance) and self.search_distance > 0):
             raise ValueError(f"search_distance = {self.search_distance}: must be > 0 m")
         if not 1 <= self.mirror_gap <= 50:
@@ -284,9 +291,13 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     p = limits.rgb_only
     inside = filled(inside)
     value = None
+    dark = False
     if bgr is not None:
-        value = bgr[y0 : y0 + inside.shape[0], x0 : x0 + inside.shape[1]].max(axis=2)
-        inside = without_mirror_image(inside, value, p)
+        box = bgr[y0 : y0 + inside.shape[0], x0 : x0 + inside.shape[1]]
+        value = box.max(axis=2)
+        dark = _darker_than_beside(inside, x0, y0, bgr)
+        inside = without_dark_mirror(inside, box, p) if dark else \
+            without_mirror_image(inside, value, p)
     cam_h = float(camera_xyz[2])
     cam_xy = np.asarray(camera_xyz[:2], np.float64)
     bh = inside.shape[0]
@@ -316,7 +327,7 @@ def measure_component(inside: np.ndarray, x0: int, y0: int, points: np.ndarray,
     # Standing: a vertical plane at the contact range.
     b_lo, b_hi = (float(b) for b in np.percentile(bearing, [2, 98]))
     sight = (r_contact, b_lo, b_hi)
-    if value is not None and bgr is not None and \
+    if value is not None and bgr is not None and not dark and \
             _hangs_below_brighter(inside, vt, ub, value, bgr, p):
         return _rejected("reflection")
     H = region.shape[0]
@@ -357,6 +368,78 @@ def _hangs_below_brighter(inside: np.ndarray, vt: np.ndarray, ub: np.ndarray,
             break
         best = max(best, float(bgr[v[on], ub[on]].max(axis=1).mean()))
     return float(np.median(value[inside])) < p.mirror_ratio * best
+
+
+def _darker_than_beside(inside: np.ndarray, x0: int, y0: int, bgr: np.ndarray,
+                        share: float = 0.9, margin: int = 2) -> bool:
+    """Whether a blob is dark: ``share`` of its pixels darker (HSV value) than the median of
+    the pixels around it (its box grown by ``margin``, the blob left out: the floor)."""
+    h, w = inside.shape
+    H, W = bgr.shape[:2]
+    ya, yb = max(0, y0 - margin), min(H, y0 + h + margin)
+    xa, xb = max(0, x0 - margin), min(W, x0 + w + margin)
+    around = bgr[ya:yb, xa:xb].max(axis=2)
+    blob = np.zeros(around.shape, bool)
+    blob[y0 - ya : y0 - ya + h, x0 - xa : x0 - xa + w] = inside
+    beside = around[~blob]
+    if len(beside) < 5:
+        return False
+    return float(np.mean(around[blob] < np.median(beside))) >= share
+
+
+def without_dark_mirror(inside: np.ndarray, box: np.ndarray, params: RgbOnlyParams
+                        ) -> np.ndarray:
+    """A dark blob without the mirror image of a dark standing item.
+
+    A dark item's reflection on a glossy floor is about as dark as the item, so the
+    flipped-and-dimmer test of :func:`without_mirror_image` cannot find it; but it is a
+    blend of the item and the floor, so it is brighter than the item and of another colour:
+    the blob's rows fall into two runs, the item above and its reflection below. The split
+    is the row that best cuts the rows' mean colours into two runs (least squares, the
+    item at least a third of the blob; the top and bottom rows, which blend with the
+    floor, left out); it is taken when the two runs explain at least
+    ``dark_mirror_fit`` of the rows' colour variance and the lower run is brighter and
+    at least ``dark_mirror_step`` away in colour (BGR distance).
+
+    Args:
+        inside: the blob's mask in its box (bool).
+        box: the BGR image in the same box.
+        params: ``dark_mirror_step`` and ``dark_mirror_fit``.
+
+    Returns:
+        The mask, the mirror rows removed (the same array when there is no mirror image).
+
+    Example:
+        >>> m = np.ones((10, 3), bool)
+        >>> box = np.zeros((10, 3, 3), np.uint8)
+        >>> box[:5] = (12, 17, 25); box[5:] = (26, 26, 30)    # a dark can, its reflection
+        >>> without_dark_mirror(m, box, RgbOnlyParams()).sum(axis=1).tolist()
+        [3, 3, 3, 3, 3, 0, 0, 0, 0, 0]
+    """
+    n = inside.sum(axis=1)
+    have = np.flatnonzero(n)[1:-1]              # the top and bottom rows blend with the floor
+    rows = len(have)
+    if rows < 4:
+        return inside
+    sums = np.einsum("rc,rck->rk", inside.astype(np.float64), box.astype(np.float64))
+    mean = sums[have] / n[have, None]                    # rows x 3, mean colour per row
+    total = float(((mean - mean.mean(axis=0)) ** 2).sum())
+    if total <= 0:
+        return inside
+    best, best_k = total, -1
+    for k in range(max(2, -(-rows // 3)), rows - 1):
+        up, lo = mean[:k], mean[k:]
+        cost = float(((up - up.mean(axis=0)) ** 2).sum() + ((lo - lo.mean(axis=0)) ** 2).sum())
+        if cost < best:
+            best, best_k = cost, k
+    if best_k < 0 or 1.0 - best / total < params.dark_mirror_fit:
+        return inside
+    up, lo = mean[:best_k].mean(axis=0), mean[best_k:].mean(axis=0)
+    if not (lo.max() > up.max() and float(np.linalg.norm(lo - up)) >= params.dark_mirror_step):
+        return inside
+    out = inside.copy()
+    out[have[best_k]:] = False
+    return out
 
 
 def filled(inside: np.ndarray) -> np.ndarray:
