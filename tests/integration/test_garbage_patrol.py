@@ -46,24 +46,39 @@ def test_thesis_pipeline_is_measured_on_the_same_run(patrol):
     assert floor.f1 > m.f1
 
 
-def test_rgb_only_floor_pipeline_is_within_10_percent_of_the_rgbd_targets():
-    """Issue 11: the same camera with its depth ignored (an RGB-only camera on the D435's
-    mount) finds the litter with recall and precision >= 0.81 (10 % below the RGB-D 0.9),
-    a mean error <= 5.5 cm and no duplicates. (The Waffle Pi's level camera 10 cm up does
-    not reach this: docs/garbage.md.)"""
-    with Simulator("supermarket_aisle", robot_profile("d435_floor", (424, 240)), seed=0,
-                   garbage_seed=0) as sim:
+def rgb_only_patrol(profile: str, size: tuple[int, int], seed: int):
+    with Simulator("supermarket_aisle", robot_profile(profile, size), seed=seed,
+                   garbage_seed=seed) as sim:
         grid = occupancy_from_world(sim.world)
         gp = GarbagePipeline("floor", grid=grid, use_depth=False)
         frames = patrol_frames(sim, aisle_waypoints(sim.world), 0.25, 15.0, 120.0, True)
         run = run_garbage(frames, {"floor": gp})
         truth = PatrolResult(sim.world, run, sim.scene.objects, grid).garbage_truth()
-    assert run.frames > 500
-    m = evaluate(gp.positions(), truth)
+    return evaluate(gp.positions(), truth), run.frames
+
+
+def test_rgb_only_floor_pipeline_is_within_10_percent_of_the_rgbd_targets():
+    """Issue 11: the same camera with its depth ignored (an RGB-only camera on the D435's
+    mount) finds the litter with recall and precision >= 0.81 (10 % below the RGB-D 0.9),
+    a mean error <= 5.5 cm and no duplicates. (The Waffle Pi's level camera 10 cm up does
+    not reach this: docs/garbage.md.)"""
+    m, frames = rgb_only_patrol("d435_floor", (424, 240), 0)
+    assert frames > 500
     assert m.recall >= 0.81, m
     assert m.precision >= 0.81, m
     assert m.mean_error_m is not None and m.mean_error_m <= 0.055, m
     assert m.duplicates == 0, m
+
+
+def test_the_waffle_pi_rgb_only_patrol_holds_its_measured_level():
+    """The Waffle Pi (level camera 10 cm up, 640x480, no depth) on seed 0: recall 0.73,
+    precision 0.73, 2.6 cm measured (session 4; 0.53 / 0.73 / 1.9 cm before). Not issue
+    11's bar (recall 0.81): a guard that the RGB-only map and measurement keep what they
+    reached, with one item of slack."""
+    m, _ = rgb_only_patrol("waffle_pi", (640, 480), 0)
+    assert m.recall >= 0.66, m
+    assert m.precision >= 0.66, m
+    assert m.mean_error_m is not None and m.mean_error_m <= 0.055, m
 
 
 def test_bad_frames_are_skipped_and_counted_and_bad_pipelines_refused_at_once():
