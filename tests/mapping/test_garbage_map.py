@@ -126,26 +126,54 @@ def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.
         gm.update([rgb_det(sx, sy, k * 66_000_000, (robot_x, 0.0), sigma)], k * 66_000_000)
 
 
+def confirmed_runs(params: MapParams, x: float, drift: float, runs: int = 20) -> int:
+    """In how many of ``runs`` noisy drives (seeds 0..runs-1) the item was confirmed."""
+    hits = 0
+    for seed in range(runs):
+        gm = GarbageMap(params)
+        drive_past_noisily(gm, x, sigma=0.06, drift=drift, seed=seed)
+        hits += len(gm.items()) > 0
+    return hits
+
+
 def test_noisy_sightings_of_a_still_item_are_confirmed_by_their_own_noise():
     """Sightings scattered by 6 cm (their covariance says so) are one still item; judged
-    by the fixed 5 cm spread and 6 cm vote window they were never confirmed."""
+    by the fixed 5 cm spread and 6 cm vote window alone they were seldom confirmed
+    (measured: 18 and 2 of 20 drives)."""
     gm = GarbageMap()
     drive_past_noisily(gm, 1.5, sigma=0.06)
     items = gm.items()
     assert len(items) == 1 and np.hypot(items[0].x - 1.5, items[0].y - 0.4) < 0.05
-    strict = GarbageMap(MapParams(noise_sigmas=1e-6))     # the fixed limits alone
-    drive_past_noisily(strict, 1.5, sigma=0.06)
-    assert strict.items() == []
+    assert confirmed_runs(MapParams(), 1.5, 0.0) >= 16
+    assert confirmed_runs(MapParams(noise_sigmas=0.0), 1.5, 0.0) <= 4
 
 
 def test_noisy_sightings_that_drift_with_the_robot_are_not_confirmed():
-    """A mirror image that slides 0.5 m per metre driven stays unconfirmed, however noisy
-    its sightings: the window reaches back until the drift shows above the noise."""
-    gm = GarbageMap()
-    drive_past_noisily(gm, 0.5, sigma=0.06, drift=0.5)
-    assert gm.items() == []
+    """A mirror image sliding 0.5 m per metre driven stays unconfirmed in all 20 noisy
+    drives: the window and the confirmation travel reach back until the drift shows above
+    the noise. (At 0.4 m/m, just above the 0.3 limit, 15 of 20 are confirmed: the ghost
+    class docs/garbage.md names.)"""
+    assert confirmed_runs(MapParams(), 0.5, 0.5) == 0
+
+
+def test_depth_sightings_keep_the_fixed_limits():
+    """The noise allowance is for floor-plane sightings only: sightings with depth
+    (confidence 0.9) give the same map whatever ``noise_sigmas`` is."""
+    def run(params: MapParams) -> list[tuple[float, float]]:
+        gm = GarbageMap(params)
+        rng = np.random.default_rng(3)
+        for k in range(60):
+            robot_x = -1.0 + 0.02 * k
+            sx, sy = 1.8 + rng.normal(0, 0.04), 0.4 + rng.normal(0, 0.04)
+            d = Detection(k * 66_000_000, sx, sy, np.eye(2) * 0.03**2, (0, 0, 5, 5),
+                          (2.0, 2.0), 25.0, (200.0, 200.0, 200.0), "paper", 0.9,
+                          (robot_x, 0.0))
+            gm.update([d], k * 66_000_000)
+        return [(t.x, t.y) for t in gm.items(confirmed_only=False)]
+    assert run(MapParams()) == run(MapParams(noise_sigmas=0.0)) == \
+        run(MapParams(noise_sigmas=10.0))
 
 
 def test_noise_sigmas_is_checked():
     with pytest.raises(ValueError, match="noise_sigmas"):
-        MapParams(noise_sigmas=0.0)
+        MapParams(noise_sigmas=-1.0)

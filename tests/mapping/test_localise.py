@@ -67,3 +67,23 @@ def test_rgb_only_range_sigma_follows_the_rows_floor_span():
         assert range_sigma(h, r) == pytest.approx(0.01 + (r * r + h * h) / (h * f), rel=1e-6)
     assert range_sigma(0.1, 2.0) > 3 * range_sigma(0.1, 1.0)
     assert range_sigma(0.45, 2.0) < range_sigma(0.1, 2.0) / 3
+    # A 640 px camera is measured at the 424 px work width: its rows are 1.5x coarser.
+    wide = CameraInfo.from_fov(640, 480, np.deg2rad(62.2))
+    mount = Transform(R_LINK_OPTICAL, np.array([0.0, 0.0, 0.1]))
+    c = Candidate(blob_candidate(29, 20).blob, (200.0, 200.0, 200.0), "bright",
+                  floor_xy=(1.5, 0.0))
+    d = localise([c], wide, mount, Transform.identity(), 1)[0]
+    f_work = float(wide.K[1, 1]) * 424 / 640
+    assert float(np.sqrt(d.cov[0, 0])) == pytest.approx(0.01 + (2.25 + 0.01) / (0.1 * f_work),
+                                                        rel=1e-6)
+
+
+def test_a_centroid_on_the_floor_plane_keeps_the_wide_sigma():
+    """A candidate with no floor position of its own (the thesis pipeline without depth) is
+    placed by its centroid's ray: its sigma is not a contact row's."""
+    cam = CameraInfo.from_fov(64, 48, np.deg2rad(90))
+    mount = Transform(R_LINK_OPTICAL, np.array([0.0, 0.0, 0.3]))
+    d = localise([blob_candidate(29, 40)], cam, mount, Transform.identity(), 1)[0]
+    r = float(np.hypot(d.x, d.y))
+    assert float(np.sqrt(d.cov[0, 0])) == pytest.approx(0.01 + 0.002 * r * r + 0.03 * r,
+                                                        rel=1e-3)

@@ -286,3 +286,19 @@ def test_a_uniform_dark_blob_is_not_split():
     assert without_dark_mirror(m, box, RgbOnlyParams()) is m
     with pytest.raises(ValueError, match="dark_mirror_fit"):
         RgbOnlyParams(dark_mirror_fit=1.5)
+
+
+def test_a_dark_blob_that_brightens_gradually_or_darkens_below_is_not_split():
+    """Only a step to a brighter run below is a dark item's mirror image: a sheen
+    brightening smoothly down a flat dark wrapper is not, nor a run darker below."""
+    m = np.ones((20, 3), bool)
+    ramp = np.linspace(20, 40, 20)[:, None, None].repeat(3, 1).repeat(3, 2).astype(np.uint8)
+    assert without_dark_mirror(m, ramp, RgbOnlyParams()) is m
+    short = np.ones((10, 3), bool)
+    darker_below = np.zeros((10, 3, 3), np.uint8)
+    darker_below[:5], darker_below[5:] = (26, 26, 30), (12, 17, 25)
+    assert without_dark_mirror(short, darker_below, RgbOnlyParams()) is short
+    step = np.zeros((10, 3, 3), np.uint8)
+    step[:5], step[5:] = (12, 17, 25), (26, 26, 30)
+    assert without_dark_mirror(short, step, RgbOnlyParams()).sum(axis=1).tolist() == \
+        [3] * 5 + [0] * 5

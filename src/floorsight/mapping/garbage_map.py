@@ -53,13 +53,14 @@ class MapParams:
         stale_s: unconfirmed tracks not seen for this long are dropped.
         merge_m: confirmed items closer than this are one item.
         max_history: sightings kept per track.
-        noise_sigmas: the spread and the moving vote allow for the sightings' own noise
-            (their covariance): the spread may be this many times their RMS position
-            sigma, the confirmation travel must be long enough for a drift at
-            ``max_drift_ratio`` to move them that much, and the vote's window reaches
-            back until a drift at its ratio would. With depth (sigma ~2 cm) the fixed limits rule;
-            RGB-only positions at a grazing angle (sigma 5-10 cm at 1.5-2 m) would
-            otherwise never be confirmed, or be voted moving by their noise.
+        noise_sigmas: for sightings placed on the floor plane (no depth: confidence
+            <= 0.8) the spread and the moving vote allow for their own noise (their
+            covariance): the spread may be this many times their RMS position sigma, the
+            confirmation travel must be long enough for a drift at ``max_drift_ratio`` to
+            move them that much, and the vote's window reaches back until a drift at its
+            ratio would. RGB-only positions at a grazing angle (sigma 5-10 cm at 1.5-2 m)
+            would otherwise never be confirmed, or be voted moving by their noise.
+            Depth sightings keep the fixed limits (0 turns the allowance off).
     """
 
     gate_m: float = 0.15
@@ -77,10 +78,12 @@ class MapParams:
 
     def __post_init__(self) -> None:
         for name in ("gate_m", "min_travel_m", "max_spread_m", "max_drift_ratio",
-                     "window_travel_m", "max_window_drift", "stale_s", "noise_sigmas"):
+                     "window_travel_m", "max_window_drift", "stale_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v}: must be a finite number > 0")
+        if not (math.isfinite(self.noise_sigmas) and self.noise_sigmas >= 0):
+            raise ValueError(f"noise_sigmas = {self.noise_sigmas}: must be a finite number >= 0")
         if not (math.isfinite(self.merge_m) and self.merge_m >= 0):
             raise ValueError(f"merge_m = {self.merge_m}: must be a finite number >= 0")
         for name in ("confirm_sightings", "window", "max_history"):
@@ -208,7 +211,10 @@ class GarbageMap:
             t.size_m = (d.length_m, d.width_m)
         if d.height_m is not None:
             t.height_m = d.height_m
-        sigma = math.sqrt(max(0.0, float(d.cov[0, 0] + d.cov[1, 1])))
+        # the noise allowance is for floor-plane (RGB-only) sightings; depth keeps the
+        # fixed limits it is tuned to
+        sigma = 0.0 if d.confidence > 0.8 else \
+            math.sqrt(max(0.0, float(d.cov[0, 0] + d.cov[1, 1])))
         t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma))
         if len(t.history) > self.params.max_history:
             t.history.pop(0)

@@ -159,7 +159,7 @@ def localise(
     T_map_cam = T_map_base @ T_base_cam
     cam_xy = (float(T_map_cam.t[0]), float(T_map_cam.t[1]))
     cam_h = max(float(T_base_cam.t[2]), 1e-3)
-    f_work = float(camera.K[1, 1]) * min(1.0, params.work_width / max(camera.width, 1))
+    f_work = max(1e-6, float(camera.K[1, 1]) * min(1.0, params.work_width / max(camera.width, 1)))
     out = []
     for c in candidates:
         b = c.blob
@@ -199,11 +199,14 @@ def localise(
         rng = math.hypot(dx, dy)
         if confidence > 0.8:
             sigma_r = 0.01 + 0.002 * rng * rng
-        else:
-            # On the floor plane the range is as good as the item's contact row: one
-            # work-image row spans (r^2 + h^2) / (h f) of floor (6 cm at 1.5 m for a
-            # level camera 10 cm up, 2 cm for one 45 cm up looking down).
+        elif c.floor_xy is not None:
+            # Placed by its contact on the floor plane (floor pipeline, no depth): the
+            # range is as good as that work-image row, which spans (r^2 + h^2) / (h f) of
+            # floor: 6 cm at 1.5 m for a level camera 10 cm up; 1 cm at 1 m, 5 cm at 2 m for
+            # one 45 cm up at 424 px, 85 degrees.
             sigma_r = 0.01 + min(1.0, (rng * rng + cam_h * cam_h) / (cam_h * f_work))
+        else:
+            sigma_r = 0.01 + 0.002 * rng * rng + 0.03 * rng     # a centroid's floor ray
         sigma_t = 0.01 + 0.003 * rng
         out.append(Detection(
             stamp_ns=stamp_ns, x=float(m[0]), y=float(m[1]),

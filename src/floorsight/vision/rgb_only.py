@@ -10,8 +10,11 @@ each the right way (:func:`measure_component`):
 - **Outline**: the blob is filled down each column (a big item's middle can match the local
   floor median and drop out of the brightness cue), and the mirror image a standing item
   casts on a glossy floor is cut off below it: the rows under the split look like the rows
-  above, flipped and dimmer (:func:`without_mirror_image`). A standing blob with something
-  much brighter just above it is itself a detached reflection, and is rejected.
+  above, flipped and dimmer (:func:`without_mirror_image`). A dark item's mirror image is
+  about as dark as the item: it is cut where the rows step to a brighter blend of item and
+  floor (:func:`without_dark_mirror`). A standing blob, not dark, with something much
+  brighter just above it is itself a detached reflection, and is rejected (a dark item has
+  the brighter floor behind it).
 - **Contact**: the blob's lowest pixel in each column is where it meets the floor; a low
   percentile of their floor ranges (at the pixels' bottom edge) is its *contact range*. A
   blob is cut by the working distance when its contact is, not when its far pixels are.
@@ -102,6 +105,10 @@ class RgbOnlyParams:
         mirror_gap: a standing blob with image rows more than 1 / ``mirror_ratio`` times
             brighter than itself this many rows or fewer above its top is the detached
             reflection of what stands there.
+        dark_mirror_step, dark_mirror_fit: a dark blob's rows are cut where its colour
+            steps by at least ``dark_mirror_step`` (BGR distance) to a brighter run below,
+            the two runs explaining ``dark_mirror_fit`` of the rows' colour variance: a
+            dark item's mirror image (:func:`without_dark_mirror`).
         search_distance: the floor is searched this far (m), beyond the working distance:
             a standing item near the working distance is then seen whole, and a far
             item's mirror image (which a low camera sees on the floor far in front of
@@ -398,8 +405,10 @@ def without_dark_mirror(inside: np.ndarray, box: np.ndarray, params: RgbOnlyPara
     is the row that best cuts the rows' mean colours into two runs (least squares, the
     item at least a third of the blob; the top and bottom rows, which blend with the
     floor, left out); it is taken when the two runs explain at least
-    ``dark_mirror_fit`` of the rows' colour variance and the lower run is brighter and
-    at least ``dark_mirror_step`` away in colour (BGR distance).
+    ``dark_mirror_fit`` of the rows' colour variance, the lower run is brighter and at
+    least ``dark_mirror_step`` away in colour (BGR distance), and the change is a step:
+    the rows either side of the split differ by at least half of that (a gradient, such as
+    a sheen brightening down a flat dark wrapper, is not cut).
 
     Args:
         inside: the blob's mask in its box (bool).
@@ -435,7 +444,13 @@ def without_dark_mirror(inside: np.ndarray, box: np.ndarray, params: RgbOnlyPara
     if best_k < 0 or 1.0 - best / total < params.dark_mirror_fit:
         return inside
     up, lo = mean[:best_k].mean(axis=0), mean[best_k:].mean(axis=0)
-    if not (lo.max() > up.max() and float(np.linalg.norm(lo - up)) >= params.dark_mirror_step):
+    apart = float(np.linalg.norm(lo - up))
+    if not (lo.max() > up.max() and apart >= params.dark_mirror_step):
+        return inside
+    # a step, not a gradient (a sheen brightening down a flat wrapper): the rows either
+    # side of the split already differ by most of the two runs' difference
+    jump = float(np.linalg.norm(mean[min(best_k + 1, rows - 1)] - mean[max(best_k - 1, 0)]))
+    if jump < 0.5 * apart:
         return inside
     out = inside.copy()
     out[have[best_k]:] = False
