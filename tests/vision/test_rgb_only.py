@@ -170,15 +170,21 @@ def test_mirror_split_needs_a_flipped_dimmer_copy():
     assert filled(holed).all()
 
 
+def segment_pi_item(centre: tuple[float, float], params: FloorParams = FloorParams()):
+    """The floor pipeline, RGB only, on a Waffle Pi view of a standing box with its mirror
+    image (slightly blurred, as a lens would)."""
+    img, _ = item_with_reflection(PI_CAM, PI_MOUNT, centre, attached=True)
+    img = cv2.GaussianBlur(img, (3, 3), 0)
+    return segment_floor(img, PI_CAM, PI_MOUNT, None, params)
+
+
 def test_the_floor_pipeline_places_a_standing_item_without_depth():
     cam, mount = PI_CAM, PI_MOUNT
     # At 1.4 m the 12 cm box is 64 px tall. Nearer (76 px at 1.2 m) it is taller than the
     # brightness cue's local-floor window (~28 px at work size) and breaks up in the cue
     # before any RGB-only measurement: a known limit of the bright cue.
     centre = (1.4, 0.15)
-    img, _ = item_with_reflection(cam, mount, centre, attached=True)
-    img = cv2.GaussianBlur(img, (3, 3), 0)
-    seg = segment_floor(img, cam, mount, None, FloorParams())
+    seg = segment_pi_item(centre)
     assert len(seg.candidates) == 1, seg.rejected
     c = seg.candidates[0]
     assert c.floor_xy is not None and c.height_m is not None and c.height_m > 0.02
@@ -231,16 +237,13 @@ def test_an_item_near_the_working_distance_is_seen_whole():
     (2.8 m): a can 2.3 m in front of a level camera 10 cm up, with its mirror image, is
     placed by its contact. Searched only to the working distance, the region cut it below
     its top and it was lost (cut by distance)."""
-    cam, mount = PI_CAM, PI_MOUNT
     centre = (2.3, 0.1)
-    img, _ = item_with_reflection(cam, mount, centre, attached=True)
-    img = cv2.GaussianBlur(img, (3, 3), 0)
-    seg = segment_floor(img, cam, mount, None, FloorParams())
+    seg = segment_pi_item(centre)
     assert len(seg.candidates) == 1, seg.rejected
     xy = seg.candidates[0].floor_xy
     assert xy is not None and math.hypot(xy[0] - centre[0], xy[1] - centre[1]) < 0.06
     short = FloorParams(rgb_only=RgbOnlyParams(search_distance=2.8))
-    assert segment_floor(img, cam, mount, None, short).candidates == []
+    assert segment_pi_item(centre, short).candidates == []
     with pytest.raises(ValueError, match="search_distance"):
         RgbOnlyParams(search_distance=0.0)
 
