@@ -435,21 +435,25 @@ def without_dark_mirror(inside: np.ndarray, box: np.ndarray, params: RgbOnlyPara
     total = float(((mean - mean.mean(axis=0)) ** 2).sum())
     if total <= 0:
         return inside
-    best, best_k = total, -1
-    for k in range(max(2, -(-rows // 3)), rows - 1):
-        up, lo = mean[:k], mean[k:]
-        cost = float(((up - up.mean(axis=0)) ** 2).sum() + ((lo - lo.mean(axis=0)) ** 2).sum())
-        if cost < best:
-            best, best_k = cost, k
-    if best_k < 0 or 1.0 - best / total < params.dark_mirror_fit:
+    # two-run cost of every split k (upper run rows [0, k)) from running sums
+    ks = np.arange(max(2, -(-rows // 3)), rows - 1)
+    if len(ks) == 0:
         return inside
-    up, lo = mean[:best_k].mean(axis=0), mean[best_k:].mean(axis=0)
+    c1 = np.cumsum(mean, axis=0)
+    c2 = np.cumsum((mean * mean).sum(axis=1))
+    s_up, s_lo = c1[ks - 1], c1[-1] - c1[ks - 1]
+    cost = c2[-1] - (s_up * s_up).sum(axis=1) / ks - (s_lo * s_lo).sum(axis=1) / (rows - ks)
+    i = int(np.argmin(cost))
+    best_k = int(ks[i])
+    if 1.0 - float(cost[i]) / total < params.dark_mirror_fit:
+        return inside
+    up, lo = s_up[i] / best_k, s_lo[i] / (rows - best_k)
     apart = float(np.linalg.norm(lo - up))
     if not (lo.max() > up.max() and apart >= params.dark_mirror_step):
         return inside
     # a step, not a gradient (a sheen brightening down a flat wrapper): the rows either
-    # side of the split already differ by most of the two runs' difference
-    jump = float(np.linalg.norm(mean[min(best_k + 1, rows - 1)] - mean[max(best_k - 1, 0)]))
+    # side of the split already differ by at least half the two runs' difference
+    jump = float(np.linalg.norm(mean[best_k + 1] - mean[best_k - 1]))
     if jump < 0.5 * apart:
         return inside
     out = inside.copy()
