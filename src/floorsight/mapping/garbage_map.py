@@ -56,10 +56,12 @@ class MapParams:
         noise_sigmas: for sightings placed on the floor plane (no depth: confidence
             <= 0.8) the spread and the moving vote allow for their own noise (their
             covariance): the spread may be this many times their RMS position sigma, the
-            confirmation travel must be long enough for a drift at ``max_drift_ratio`` to
-            move them that much, and the vote's window reaches back until a drift at its
-            ratio would. RGB-only positions at a grazing angle (sigma 5-10 cm at 1.5-2 m)
-            would otherwise never be confirmed, or be voted moving by their noise.
+            viewpoints' lever arm (the root of the summed squared distances from their
+            mean, which the drift's standard error is the sigma over) must be long enough
+            for a drift at ``max_drift_ratio`` to move them that much, and the vote's
+            window reaches back until a drift at its ratio would. RGB-only positions at a
+            grazing angle (sigma 5-10 cm at 1.5-2 m) would otherwise never be confirmed,
+            or be voted moving by their noise.
             Depth sightings keep the fixed limits (0 turns the allowance off).
     """
 
@@ -252,8 +254,13 @@ class GarbageMap:
         pos, view = h[:, :2], h[:, 2:4]
         travel = float(np.linalg.norm(view.max(axis=0) - view.min(axis=0)))
         noise = p.noise_sigmas * _rms(h[:, 4])
-        # far enough for a drift at the limit ratio to show above the sightings' noise
-        if travel < max(p.min_travel_m, noise / p.max_drift_ratio):
+        # The drift (a least-squares slope on the viewpoints) has a standard error of the
+        # sightings' sigma over the viewpoints' lever arm, sqrt(sum |v - mean v|^2): the
+        # lever must be long enough for a drift at the limit ratio to show above the noise
+        # (many sightings over a short drive measure it as well as a few over a long one).
+        dv = view - view.mean(axis=0)
+        lever = math.sqrt(float(np.sum(dv * dv)))
+        if travel < p.min_travel_m or lever < noise / p.max_drift_ratio:
             return False
         if _drift_ratio(pos, view) > p.max_drift_ratio:
             return False
