@@ -12,7 +12,8 @@ import importlib
 from pathlib import Path
 
 TYPES = ["tf2_msgs/TFMessage", "nav_msgs/Odometry", "sensor_msgs/LaserScan",
-         "sensor_msgs/Image", "sensor_msgs/CameraInfo", "sensor_msgs/CompressedImage"]
+         "sensor_msgs/Image", "sensor_msgs/CameraInfo", "sensor_msgs/CompressedImage",
+         "nav_msgs/OccupancyGrid"]
 OUT = Path(__file__).resolve().parents[1] / "src" / "floorsight" / "io" / "ros1_msgdefs.py"
 
 

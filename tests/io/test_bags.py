@@ -104,6 +104,41 @@ def test_wrong_encodings_are_clear_errors(recorded):
                   depth="/camera/rgb/image_raw")
 
 
+@pytest.mark.parametrize("fmt", ["ros1", "ros2"])
+def test_a_bag_that_recorded_its_map_drops_detections_in_it(fmt, capsys, tmp_path):
+    """/map in the bag (as map_server publishes it, latched) is read back cell for cell and
+    used as --map is: with every cell occupied nothing is mapped, with the world's own map
+    the items are."""
+    from floorsight.mapping.occupancy import OccupancyGrid
+    from floorsight.sim.world_map import occupancy_from_world
+
+    with Simulator("supermarket_aisle", robot_profile("d435_floor", (212, 120)), seed=0) as sim:
+        world_map = occupancy_from_world(sim.world)
+        steps = [sim.step((0.25, 0.0), 1 / 15) for _ in range(45)]
+        camera, mount, laser = sim.camera_info, sim.T_base_camera, sim.robot.laser_xyz
+    walls = OccupancyGrid(np.full_like(world_map.data, 100), world_map.resolution,
+                          world_map.origin)
+    items = {}
+    for name, grid in (("walls", walls), ("world", world_map)):
+        path = tmp_path / (f"{name}.bag" if fmt == "ros1" else name)
+        with SimBagWriter(path, fmt, camera, mount, laser) as w:
+            w.write_map(grid, steps[0].stamp_ns)
+            for step in steps:
+                w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
+        with BagSource([path]) as source:
+            topic, back = source.occupancy_map()
+        assert topic == "/map" and back.resolution == grid.resolution
+        assert back.origin == pytest.approx(grid.origin) and np.array_equal(back.data, grid.data)
+        code, _, err = run(capsys, "process", str(path), "--out", str(tmp_path / f"p_{name}"))
+        assert code == 0, err
+        m = json.loads((tmp_path / f"p_{name}" / "metrics.json").read_text())["run"]
+        assert m["map"] == "/map"
+        assert (m["rejected_in_map"] > 0) == (name == "walls")
+        items[name] = len(json.loads((tmp_path / f"p_{name}" / "garbage.json").read_text())
+                          ["items"])
+    assert items["walls"] == 0 and items["world"] > 0, items
+
+
 def test_record_and_process_commands(capsys, tmp_path):
     bag = tmp_path / "a.bag"
     code, _, err = run(capsys, "sim", "record", "supermarket_aisle", "--seconds", "2",

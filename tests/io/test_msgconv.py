@@ -9,7 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
-from floorsight.errors import InvalidImageError
+from floorsight.errors import InvalidImageError, InvalidParameterError
 from floorsight.io import msgconv
 from floorsight.types import CameraInfo
 
@@ -97,3 +97,31 @@ def test_camera_info_ros1_and_ros2_field_names(ros2):
     f["k" if ros2 else "K"] = np.zeros(9)
     with pytest.raises(InvalidImageError, match="zero focal length"):
         msgconv.camera_info_from_msg(Msg(**f))
+
+
+def test_occupancy_grid_messages_round_trip_and_bad_ones_are_refused():
+    from floorsight.io.msgconv import grid_fields, grid_from_msg
+    from floorsight.mapping.occupancy import OccupancyGrid
+
+    data = np.array([[0, 100, -1], [0, 0, 100]], np.int8)
+    f = grid_fields(OccupancyGrid(data, 0.05, (-1.0, 0.5), "map"))
+
+    def msg(**over):
+        info = dict(resolution=np.float32(f["resolution"]), width=f["width"],
+                    height=f["height"], origin=Msg(position=Msg(x=-1.0, y=0.5, z=0.0),
+                                                   orientation=Msg(x=0, y=0, z=0, w=1)))
+        info.update(over.pop("info", {}))
+        return Msg(header=Msg(frame_id="map"), info=Msg(**info),
+                   data=over.pop("data", f["data"]))
+
+    g = grid_from_msg(msg())
+    assert np.array_equal(g.data, data) and g.resolution == 0.05 and g.origin == (-1.0, 0.5)
+    assert g.is_occupied(-0.925, 0.525) and not g.is_occupied(-0.975, 0.525)
+    assert not g.is_occupied(-0.875, 0.525)          # unknown (-1) is not occupied
+    with pytest.raises(InvalidParameterError, match="rotated"):
+        grid_from_msg(msg(info={"origin": Msg(position=Msg(x=0, y=0, z=0),
+                                              orientation=Msg(x=0, y=0, z=0.38, w=0.92))}))
+    with pytest.raises(InvalidParameterError, match="5 cells for 3x2"):
+        grid_from_msg(msg(data=f["data"][:5]))
+    with pytest.raises(InvalidParameterError, match="resolution > 0"):
+        grid_from_msg(msg(info={"resolution": 0.0}))

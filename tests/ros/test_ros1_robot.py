@@ -233,18 +233,21 @@ def test_a_malformed_frame_never_wedges_the_detector(nodes):
 
 
 def test_floorsight_bags_replay_like_recorded_ones(nodes, tmp_path):
-    """rosbag check finds nothing to migrate, and rosbag play gives /tf_static to a
-    subscriber that comes late (it is latched), with the camera mount in it."""
+    """rosbag check finds nothing to migrate (the map's definition included), and rosbag
+    play gives /tf_static to a subscriber that comes late (it is latched), with the camera
+    mount in it."""
     from tf2_msgs.msg import TFMessage
 
     from floorsight.io.bags import SimBagWriter
     from floorsight.robots import robot_profile
     from floorsight.sim.simulator import Simulator
+    from floorsight.sim.world_map import occupancy_from_world
 
     bag = tmp_path / "run.bag"
     with Simulator("supermarket_aisle", robot_profile("d435_floor", (64, 48)), seed=0) as sim, \
             SimBagWriter(bag, "ros1", sim.camera_info, sim.T_base_camera,
                          sim.robot.laser_xyz) as w:
+        w.write_map(occupancy_from_world(sim.world), sim.stamp_ns)
         for _ in range(15):
             step = sim.step((0.2, 0.0), 1 / 15)
             w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
@@ -271,6 +274,7 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
     the bag both map items on the floor plane from the mount, and agree."""
     import json
 
+    from std_msgs.msg import String
     from visualization_msgs.msg import MarkerArray
 
     from floorsight.robots import robot_profile
@@ -285,8 +289,9 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
     nodes.node("garbage_detector", "_transport:=compressed")
     recorder = nodes.start("rosbag", "rosbag", "record", "-O", str(bag),
                            "/camera/rgb/image_raw/compressed", "/camera/rgb/camera_info",
-                           "/tf", "/tf_static")
+                           "/tf", "/tf_static", "/map")
     markers = Latest("/garbage/markers", MarkerArray)
+    diag = Latest("/garbage_detector/diagnostics", String)
     import rosgraph
 
     def listeners() -> list[str]:
@@ -305,8 +310,13 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
             # and an item needs sightings from 0.3 m apart.
             wait_for(lambda: len(added()) >= 1, 200, "an item from the RGB-only detector")
         live = [(m.pose.position.x, m.pose.position.y) for m in added()]
+        # the bridge's latched map (as map_server's) reached the detector
+        wait_for(lambda: diag.last is not None and json.loads(diag.last.data)["map"], 10,
+                 "the detector to report the map")
+        assert json.loads(diag.last.data)["map"] == "230x78 cells at 0.05 m"
     finally:
         markers.close()
+        diag.close()
     nodes.stop(recorder)
     wait_for(bag.exists, 30, "rosbag to finish the bag")
     near = [float(np.min(np.hypot(truth[:, 0] - x, truth[:, 1] - y))) for x, y in live]
@@ -322,6 +332,7 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
     run_info = json.loads((tmp_path / "p" / "metrics.json").read_text())["run"]
     assert run_info["topics"]["rgb"] == "/camera/rgb/image_raw/compressed"
     assert run_info["topics"]["depth"] is None
+    assert run_info["map"] == "/map"          # recorded beside the images, used by process
 
 
 def run_cli(*argv: str) -> tuple[int, str, str]:

@@ -53,6 +53,7 @@ def process(
                                                                        base=base_frame))
         return
     grid = load_map_server(map_yaml) if map_yaml is not None else None
+    map_source = str(map_yaml) if map_yaml is not None else None
     gps = build_pipelines([pipeline], gparams, grid)
     true_xy = None
     if truth is not None:
@@ -71,6 +72,13 @@ def process(
     try:
         with BagSource([str(b) for b in bags], rgb, depth, info, names) as source, \
                 Progress(console=rich_console()) as progress:
+            if grid is None and (found := source.occupancy_map()) is not None:
+                # the bag recorded its map (map_server, gmapping, cartographer): use it
+                map_source, grid = found
+                gps = build_pipelines([pipeline], gparams, grid)
+                views.grid = grid
+                console.print(f"map: {map_source} from the bag ({grid.width}x{grid.height} "
+                              f"cells at {grid.resolution:g} m)")
             task = progress.add_task("frames", total=None)
             run = run_garbage(source, gps, sample_every=100,
                               on_frame=lambda n, _f: progress.update(task, completed=n),
@@ -84,7 +92,8 @@ def process(
     metrics = write_results(
         folder, run, true_xy, grid,
         title=f"{len(gp.map.items())} items ({pipeline} pipeline) from {len(bags)} bag(s)",
-        run_info={"source": "bag", "bags": [str(b) for b in bags], **facts})
+        run_info={"source": "bag", "bags": [str(b) for b in bags], "map": map_source,
+                  "rejected_in_map": gp.map.rejected_occupied, **facts})
     topics = facts["topics"]
     console.print(f"topics: colour {topics['rgb']}, depth {topics['depth']}, "
                   f"info {topics['info']}")

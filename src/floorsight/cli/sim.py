@@ -293,8 +293,8 @@ def record(
     size: str = typer.Option("424x240", help="Camera size WxH."),
     seed: int = typer.Option(0, help="Seed of the world and the noise."),
 ) -> None:
-    """Record a simulator run as a bag with the TurtleBot3 topic names (and the ground
-    truth beside it as OUT.truth.json)."""
+    """Record a simulator run as a bag with the TurtleBot3 topic names and the world's map on
+    /map (and the ground truth beside it as OUT.truth.json)."""
     from rich.progress import Progress
 
     from floorsight.control.waypoints import WaypointFollower
@@ -302,6 +302,7 @@ def record(
     from floorsight.sim.patrol import aisle_waypoints
     from floorsight.sim.simulator import Simulator
     from floorsight.sim.world import load_world
+    from floorsight.sim.world_map import occupancy_from_world
 
     if fmt not in FORMATS:
         raise InvalidParameterError(f"--format {fmt!r}: allowed {', '.join(FORMATS)}")
@@ -318,6 +319,8 @@ def record(
                            sim.robot.laser_xyz) as bag, \
             Progress(console=rich_console()) as progress:
         task = progress.add_task("recording", total=n)
+        # the world's map, as map_server would publish it (process drops detections in it)
+        bag.write_map(occupancy_from_world(sim.world), sim.stamp_ns)
         for _ in range(n):
             c = follower.command(sim.pose) if follower is not None else v_w
             step = sim.step(c, 1.0 / rate)

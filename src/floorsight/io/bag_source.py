@@ -25,7 +25,8 @@ from typing import Any
 
 from floorsight.errors import BagError, TransformLookupError
 from floorsight.geometry.frames import FrameNames, TransformTree
-from floorsight.io.bags import BagTopics, find_topics, open_bags, read_stream
+from floorsight.io.bags import BagTopics, find_topics, open_bags, read_map, read_stream
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline.garbage import PosedFrame
 from floorsight.types import Frame
 
@@ -65,6 +66,11 @@ class BagSource:
         self.trajectory: list[tuple[int, float, float, float]] = []
         self.frames_read = 0
         self._said_names = False
+
+    def occupancy_map(self) -> tuple[str, OccupancyGrid] | None:
+        """The map the bag recorded (its topic and grid), or None
+        (:func:`~floorsight.io.bags.read_map`)."""
+        return read_map(self._reader)
 
     def topic_names(self) -> dict[str, str | None]:
         """The colour, depth and camera-info topics in use."""

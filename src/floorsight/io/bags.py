@@ -27,10 +27,11 @@ from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from floorsight.atomic import ensure_folder
-from floorsight.errors import BagError, OutputError, brief
+from floorsight.errors import BagError, InvalidParameterError, OutputError, brief
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
 from floorsight.io.ros1_msgdefs import MSGDEFS as ROS1_MSGDEFS
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.types import CameraInfo, Frame, LaserScan, Odometry, Pose2D
 
 FORMATS = ("ros1", "ros2", "mcap")
@@ -186,9 +187,10 @@ class SimBagWriter:
     def _connect(self, topic: str, msgtype: str) -> Any:
         """A connection as ``rosbag record`` / ``ros2 bag record`` store it: ROS 1 with the
         full message definition (comments included, so ``rosbag check`` has nothing to
-        migrate) and ``/tf_static`` latched; ROS 2 with the type hash and the publisher's
-        QoS (``/tf_static`` reliable and transient-local, so a replay keeps it latched)."""
-        latched = topic == "/tf_static"
+        migrate) and ``/tf_static`` and ``/map`` latched; ROS 2 with the type hash and the
+        publisher's QoS (``/tf_static`` and ``/map`` reliable and transient-local, so a
+        replay keeps them latched)."""
+        latched = topic in ("/tf_static", "/map")
         if self.ros1:
             md5, text = ROS1_MSGDEFS.get(msgtype, (None, None))
             return self._w.add_connection(topic, msgtype, typestore=self.ts, msgdef=text,
@@ -270,6 +272,23 @@ class SimBagWriter:
         self._steps += 1
         if not self.ros1 and self._steps % self.SYNC_EVERY == 0:
             self._sync()
+
+    def write_map(self, grid: OccupancyGrid, stamp_ns: int) -> None:
+        """The occupancy map on ``/map``, latched, as map_server publishes it (``process``
+        then drops detections in its occupied cells, as with ``--map``)."""
+        G = self.ts.types
+        f = msgconv.grid_fields(grid)
+        x, y = f["origin_xy"]
+        origin = G["geometry_msgs/msg/Pose"](
+            position=G["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
+            orientation=G["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+        info = G["nav_msgs/msg/MapMetaData"](
+            map_load_time=self._stamp(stamp_ns), resolution=f["resolution"],
+            width=f["width"], height=f["height"], origin=origin)
+        self._write("/map", "nav_msgs/msg/OccupancyGrid", stamp_ns,
+                    G["nav_msgs/msg/OccupancyGrid"](header=self._header(stamp_ns, grid.frame_id),
+                                                   info=info,
+                                                   data=np.asarray(f["data"], np.int8)))
 
     #: Steps between commits of a ROS 2 sqlite bag (and flushes of an MCAP file), so that a
     #: killed recording keeps all but its last second or so.
@@ -503,6 +522,34 @@ def find_topics(reader: AnyReader, rgb: str | None = None, depth: str | None = N
     if info is None:
         raise fail("no sensor_msgs/CameraInfo topic for the camera model")
     return BagTopics(rgb, depth, info, listing)
+
+
+def read_map(reader: AnyReader) -> tuple[str, OccupancyGrid] | None:
+    """The bag's occupancy map, if it recorded one: the last ``nav_msgs/OccupancyGrid`` on
+    its ``map`` topic (a topic named ``map`` or ending in ``/map`` first, else the first of
+    that type), as map_server, gmapping or cartographer publish it; None without one.
+
+    Raises:
+        BagError: a map that cannot be read (rotated, empty, cells missing).
+    """
+    maps = sorted({c.topic for c in reader.connections
+                   if c.msgtype == "nav_msgs/msg/OccupancyGrid"},
+                  key=lambda t: (t.rstrip("/").rsplit("/", 1)[-1] != "map", t))
+    if not maps:
+        return None
+    topic = maps[0]
+    last = None
+    for conn, _, raw in _messages(reader, [c for c in reader.connections if c.topic == topic]):
+        last = (conn, raw)
+    if last is None:
+        return None
+    try:
+        return topic, msgconv.grid_from_msg(reader.deserialize(last[1], last[0].msgtype))
+    except InvalidParameterError as err:
+        raise BagError(f"{topic}: {err}") from err
+    except Exception as err:  # a corrupt message
+        raise BagError(f"{topic}: the map message cannot be read ({_cut(str(err), 200)})"
+                       ) from err
 
 
 def _stamp_ns(header: Any) -> int:

@@ -26,6 +26,7 @@ from floorsight.geometry.depth import depth_in_metres
 from floorsight.geometry.transform import Transform
 from floorsight.image_header import read_header
 from floorsight.io.camera_info import check_focal, check_matrix, check_size
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.types import CameraInfo
 from floorsight.vision.validate import MIN_SIDE
 
@@ -339,3 +340,54 @@ def transform_fields(T: Transform) -> tuple[tuple[float, float, float],
     Transform`` message."""
     x, y, z = (float(v) for v in T.t)
     return (x, y, z), T.quaternion()
+
+
+def grid_from_msg(msg: Any) -> OccupancyGrid:
+    """A ``nav_msgs/OccupancyGrid`` (map_server's, gmapping's, cartographer's ``map``) as an
+    :class:`~floorsight.mapping.occupancy.OccupancyGrid`.
+
+    Raises:
+        InvalidParameterError: an empty or rotated map, a resolution <= 0, or data of
+            another length than width x height.
+
+    Example:
+        >>> from types import SimpleNamespace as M
+        >>> info = M(resolution=0.05, width=3, height=2, origin=M(
+        ...     position=M(x=-1.0, y=0.5, z=0.0), orientation=M(x=0, y=0, z=0, w=1)))
+        >>> g = grid_from_msg(M(header=M(frame_id="map"), info=info, data=[0, 100, 0, -1, 0, 0]))
+        >>> g.data.shape, g.origin, g.is_occupied(-0.925, 0.525)
+        ((2, 3), (-1.0, 0.5), True)
+    """
+    info = msg.info
+    # the message's float32 resolution back to its decimal value (0.05, not 0.0500000007)
+    w, h, res = int(info.width), int(info.height), float(f"{float(info.resolution):.7g}")
+    if w <= 0 or h <= 0 or not (math.isfinite(res) and res > 0):
+        raise InvalidParameterError(f"map message: {w}x{h} cells at {res} m: needs at least "
+                                    "one cell and a resolution > 0")
+    q = info.origin.orientation
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    if abs(yaw) > 1e-3 or abs(q.x) > 1e-3 or abs(q.y) > 1e-3:
+        raise InvalidParameterError(f"map message: its origin is rotated ({math.degrees(yaw):.1f}"
+                                    " degrees); only unrotated maps are supported")
+    data = np.asarray(bytearray(msg.data) if isinstance(msg.data, bytes | bytearray)
+                      else msg.data).astype(np.int8, copy=False)
+    if data.size != w * h:
+        raise InvalidParameterError(f"map message: {data.size} cells for {w}x{h}")
+    return OccupancyGrid(data.reshape(h, w).copy(), res,
+                         (float(info.origin.position.x), float(info.origin.position.y)),
+                         str(msg.header.frame_id) or "map")
+
+
+def grid_fields(grid: OccupancyGrid) -> dict[str, Any]:
+    """``info`` values and ``data`` of a ``nav_msgs/OccupancyGrid`` for ``grid`` (row 0 first,
+    the origin corner's row, as the message has them).
+
+    Example:
+        >>> g = OccupancyGrid(np.zeros((2, 3), np.int8), 0.05, (-1.0, 0.5))
+        >>> f = grid_fields(g)
+        >>> f["width"], f["height"], f["origin_xy"], len(f["data"])
+        (3, 2, (-1.0, 0.5), 6)
+    """
+    return {"width": grid.width, "height": grid.height, "resolution": float(grid.resolution),
+            "origin_xy": (float(grid.origin[0]), float(grid.origin[1])),
+            "data": grid.data.astype(np.int8).reshape(-1).tolist()}

@@ -8,12 +8,14 @@ from typing import Any
 import numpy as np
 import rospy
 from geometry_msgs.msg import Pose, Quaternion, TransformStamped
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import Header
 
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.types import CameraInfo
 from floorsight.types import LaserScan as CoreScan
 
@@ -80,6 +82,16 @@ def camera_info_msg(cam: CameraInfo, stamp: int) -> CameraInfoMsg:
     return CameraInfoMsg(header=header(stamp, cam.frame_id), height=f["height"],
                          width=f["width"], distortion_model=f["distortion_model"],
                          D=list(f["D"]), K=list(f["K"]), R=list(f["R"]), P=list(f["P"]))
+
+
+def occupancy_msg(grid: OccupancyGrid, stamp: int) -> OccupancyGridMsg:
+    """A nav_msgs/OccupancyGrid, as map_server publishes it."""
+    f = msgconv.grid_fields(grid)
+    m = OccupancyGridMsg(header=header(stamp, grid.frame_id), data=f["data"])
+    m.info.map_load_time = ros_time(stamp)
+    m.info.resolution, m.info.width, m.info.height = f["resolution"], f["width"], f["height"]
+    m.info.origin = pose_msg(*f["origin_xy"])
+    return m
 
 
 def scan_msg(scan: CoreScan) -> LaserScan:

@@ -7,14 +7,17 @@ With depth (``camera/depth/image_raw``, raw or ``compressedDepth``) each frame i
 frame; a camera without depth (a Waffle Pi, the ROS 2 TurtleBot3 simulation) is detected
 when no depth has arrived for a second, said once in the log, and items are placed on the
 floor plane from the camera mount. A node that gets nothing it can use says why, throttled:
-no camera_info, no transform to the base, an encoding it cannot read.
+no camera_info, no transform to the base, an encoding it cannot read. The occupancy map
+on ``map`` (map_server's, latched), when one is published, drops detections in its occupied
+cells (shelves, walls), as ``floorsight process --map`` does.
 
 Private parameters: ``~pipeline`` (floor|thesis), ``~map_frame``, ``~base_frame``,
 ``~transport`` (raw|compressed, for colour; depth follows: ``compressedDepth``),
 ``~use_depth`` (auto|true|false), ``~params_file`` (a YAML file of thresholds),
 ``~floor/NAME``, ``~thesis/NAME``, ``~map/NAME`` (single thresholds, e.g.
-``_floor/bright_contrast:=35``), ``~out`` (a folder: the results files are written there on
-shutdown, as ``floorsight process`` writes them).
+``_floor/bright_contrast:=35``), ``~use_map`` (true: use the ``map`` topic), ``~out`` (a
+folder: the results files are written there on shutdown, as ``floorsight process`` writes
+them).
 """
 
 from __future__ import annotations
@@ -27,12 +30,13 @@ from typing import Any
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from floorsight.errors import ConfigError
+from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.io import msgconv
 from floorsight.pipeline import GarbageParams, GarbagePipeline, PosedFrame
 from floorsight.pipeline.params import SECTIONS, garbage_params_from_dict
@@ -100,9 +104,32 @@ class _Detector:
         self.shown: set[int] = set()
         self.images = 0
         self.infos = 0
+        self.use_map = bool(param("use_map", True))
+        self.map_info: str | None = None
         self._clear_markers()
 
     # -- inputs ------------------------------------------------------------------------
+
+    def on_map(self, msg: Any) -> None:
+        """The occupancy map (map_server's latched ``map``): detections in its occupied
+        cells (shelves, walls) are dropped, as ``process --map`` drops them."""
+        try:
+            grid = msgconv.grid_from_msg(msg)
+        except InvalidParameterError as err:
+            self.counted.bad_message("map", err)
+            rospy.logwarn_throttle(30.0, "%s: the map on %s is not used: %s", rospy.get_name(),
+                                   rospy.resolve_name("map"), err)
+            return
+        if grid.frame_id != self.map_frame:
+            rospy.logwarn_throttle(30.0, "%s: the map on %s is in frame %s, not %s: not used",
+                                   rospy.get_name(), rospy.resolve_name("map"), grid.frame_id,
+                                   self.map_frame)
+            return
+        with self.lock:
+            self.gp.map.grid = grid
+        self.map_info = f"{grid.width}x{grid.height} cells at {grid.resolution:g} m"
+        rospy.loginfo("%s: map %s (%s): detections in its occupied cells are dropped",
+                      rospy.get_name(), rospy.resolve_name("map"), self.map_info)
 
     def posed(self, rgb: Any, depth: Any | None, info: CameraInfoMsg) -> PosedFrame:
         stamp = rgb.header.stamp
@@ -208,7 +235,8 @@ class _Detector:
         """What the node has done: frames mapped, items, skips and bad messages by kind."""
         return {"frames": self.run.frames, "items": len(self.gp.map.items()),
                 "skipped_frames": dict(self.gp.skipped), "bad_messages": dict(self.counted.bad),
-                "images": self.images, "camera_infos": self.infos}
+                "images": self.images, "camera_infos": self.infos, "map": self.map_info,
+                "rejected_in_map": self.gp.map.rejected_occupied}
 
     def publish_diagnostics(self, _event: Any) -> None:
         """``~diagnostics`` (JSON in a std_msgs/String) and a debug log line."""
@@ -252,6 +280,8 @@ class _Detector:
         sync2 = message_filters.ApproximateTimeSynchronizer([rgb, info], queue_size=10,
                                                             slop=0.05)
         sync2.registerCallback(self.on_rgb)
+        if self.use_map:
+            rospy.Subscriber("map", OccupancyGridMsg, self.on_map, queue_size=1)
         rospy.Timer(rospy.Duration(5.0), self.check_inputs)
         rospy.Timer(rospy.Duration(2.0), self.publish_diagnostics)
         rospy.loginfo("%s: %s pipeline on %s (+ %s, %s); markers on %s", rospy.get_name(),

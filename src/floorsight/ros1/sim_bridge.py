@@ -4,14 +4,15 @@ imports the simulator).
 Like ``turtlebot3_gazebo``: the URDF's TF chain (``base_footprint -> base_link ->
 camera_link -> camera_rgb_frame -> camera_rgb_optical_frame``, ``base_scan``, ``imu_link``)
 latched on ``/tf_static``, ``odom -> base_footprint`` on ``/tf`` (and ``map -> odom`` unless
-``~publish_map_odom`` is false, when a localiser runs), ``/clock`` at ``~clock_rate`` (100 Hz)
-with the camera at ``~camera_rate`` (30 Hz) and the laser at 5 Hz, rgb8 images with their
-``compressed`` (and ``compressedDepth``) siblings for subscribers that ask, ``odom``,
-``scan``, ``imu`` and ``joint_states``; odometry starts at the spawn pose, as Gazebo's;
-the ``reset_simulation`` service (std_srvs/Empty) puts the robot back at its spawn. Topics
-are relative (``ROS_NAMESPACE`` moves them); ``~tf_prefix`` prefixes the frame names for
-several robots on one roscore. When the machine cannot keep up, it says so (throttled) with
-the real-time factor it reaches.
+``~publish_map_odom`` is false, when a localiser runs), the world's occupancy map latched on
+``map`` as map_server would (``~publish_map``, by default as ``~publish_map_odom``),
+``/clock`` at ``~clock_rate`` (100 Hz) with the camera at ``~camera_rate`` (30 Hz) and the
+laser at 5 Hz, rgb8 images with their ``compressed`` (and ``compressedDepth``) siblings for
+subscribers that ask, ``odom``, ``scan``, ``imu`` and ``joint_states``; odometry starts at
+the spawn pose, as Gazebo's; the ``reset_simulation`` service (std_srvs/Empty) puts the
+robot back at its spawn. Topics are relative (``ROS_NAMESPACE`` moves them); ``~tf_prefix``
+prefixes the frame names for several robots on one roscore. When the machine cannot keep up,
+it says so (throttled) with the real-time factor it reaches.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Quaternion, Twist
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry as OdometryMsg
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
@@ -41,6 +43,7 @@ from floorsight.ros1 import convert
 from floorsight.ros1.common import frame_name, number_param, param, run_node, start_node
 from floorsight.sim.simulator import SimStep, Simulator
 from floorsight.sim.world import load_world
+from floorsight.sim.world_map import occupancy_from_world
 from floorsight.types import Pose2D
 from floorsight.vision.crop import parse_size
 
@@ -72,6 +75,7 @@ class _Publishers:
         self.tf = tf2_ros.TransformBroadcaster()
         self.static = tf2_ros.StaticTransformBroadcaster()
         self.odom_in_world: Any = None
+        self.map: Any = None
 
 
 def _quaternion(yaw: float) -> Quaternion:
@@ -131,6 +135,10 @@ def _main() -> None:
 
     rospy.Service("reset_simulation", Empty, on_reset)
     s0 = sim.stamp_ns
+    if bool(param("publish_map", publish_map_odom)):
+        # as map_server would (latched); off when map_server or SLAM publishes the map
+        pub.map = rospy.Publisher("map", OccupancyGridMsg, queue_size=1, latch=True)
+        pub.map.publish(convert.occupancy_msg(occupancy_from_world(world), s0))
     pub.static.sendTransform([convert.transform_msg(s0, f(p), f(c), T)
                               for p, c, T in prof.urdf_links()])
     cam_info = replace(sim.camera_info, frame_id=f(sim.camera_info.frame_id))

@@ -47,9 +47,12 @@ def process_one_bag(bag: str, out: str, pipeline: str, params: GarbageParams | N
 
     try:
         with BagSource([bag], names=names) as source:
-            run = run_garbage(source, build_pipelines([pipeline], params))
+            found = source.occupancy_map()
+            grid = found[1] if found is not None else None
+            run = run_garbage(source, build_pipelines([pipeline], params, grid))
             facts = bag_info(source)
-        write_results(Path(out), run, run_info={"source": "bag", "bags": [bag], **facts})
+        write_results(Path(out), run, grid=grid, run_info={
+            "source": "bag", "bags": [bag], "map": found[0] if found else None, **facts})
     except FloorsightError as err:
         return {"bag": bag, "out": out, "error": str(err)}
     return {"bag": bag, "out": out, "items": len(run.main.map.items()),
