@@ -3,8 +3,8 @@
 Per seed: Debian's roscore; a Waffle Pi-profile ``sim_bridge`` (the Raspberry Pi camera,
 RGB only, JPEG on ``camera/rgb/image_raw/compressed``, the URDF's TF chain) driven down the
 aisle by this script (the in-process patrol's route and speed, steered from ``map ->
-base_footprint``); Debian's ``rosbag record`` of the compressed images, camera_info, /tf
-and /tf_static; the live ``garbage_detector`` on the compressed stream; then ``floorsight
+base_footprint``); Debian's ``rosbag record`` of the compressed images, camera_info, /tf,
+/tf_static and /map; the live ``garbage_detector`` on the compressed stream; then ``floorsight
 process`` on the recorded bag. Prints recall, precision and mean error of both maps, and
 how many frames each one used (the live detector drops frames when it falls behind; the
 bag keeps them all).

@@ -10,10 +10,12 @@ import pytest
 from floorsight.errors import BagError
 from floorsight.io.bag_source import BagSource
 from floorsight.io.bags import SimBagWriter, find_topics, open_bags
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.robots import robot_profile
 from floorsight.runs.garbage import run_garbage
 from floorsight.sim.patrol import patrol_frames
 from floorsight.sim.simulator import SimStep, Simulator
+from floorsight.sim.world_map import occupancy_from_world
 from tests.cli.test_cli import run
 
 FORMATS = {"ros1": "run.bag", "ros2": "run_ros2", "mcap": "run_mcap"}
@@ -104,39 +106,80 @@ def test_wrong_encodings_are_clear_errors(recorded):
                   depth="/camera/rgb/image_raw")
 
 
-@pytest.mark.parametrize("fmt", ["ros1", "ros2"])
-def test_a_bag_that_recorded_its_map_drops_detections_in_it(fmt, capsys, tmp_path):
-    """/map in the bag (as map_server publishes it, latched) is read back cell for cell and
-    used as --map is: with every cell occupied nothing is mapped, with the world's own map
-    the items are."""
-    from floorsight.mapping.occupancy import OccupancyGrid
-    from floorsight.sim.world_map import occupancy_from_world
-
+@pytest.fixture(scope="module")
+def short_drive():
+    """45 steps of the aisle (three items ahead), for bags with and without a map."""
     with Simulator("supermarket_aisle", robot_profile("d435_floor", (212, 120)), seed=0) as sim:
-        world_map = occupancy_from_world(sim.world)
         steps = [sim.step((0.25, 0.0), 1 / 15) for _ in range(45)]
-        camera, mount, laser = sim.camera_info, sim.T_base_camera, sim.robot.laser_xyz
-    walls = OccupancyGrid(np.full_like(world_map.data, 100), world_map.resolution,
-                          world_map.origin)
-    items = {}
-    for name, grid in (("walls", walls), ("world", world_map)):
-        path = tmp_path / (f"{name}.bag" if fmt == "ros1" else name)
-        with SimBagWriter(path, fmt, camera, mount, laser) as w:
-            w.write_map(grid, steps[0].stamp_ns)
-            for step in steps:
-                w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
-        with BagSource([path]) as source:
-            topic, back = source.occupancy_map()
-        assert topic == "/map" and back.resolution == grid.resolution
-        assert back.origin == pytest.approx(grid.origin) and np.array_equal(back.data, grid.data)
-        code, _, err = run(capsys, "process", str(path), "--out", str(tmp_path / f"p_{name}"))
-        assert code == 0, err
-        m = json.loads((tmp_path / f"p_{name}" / "metrics.json").read_text())["run"]
-        assert m["map"] == "/map"
-        assert (m["rejected_in_map"] > 0) == (name == "walls")
-        items[name] = len(json.loads((tmp_path / f"p_{name}" / "garbage.json").read_text())
-                          ["items"])
-    assert items["walls"] == 0 and items["world"] > 0, items
+        return steps, sim.camera_info, sim.T_base_camera, sim.robot.laser_xyz, \
+            occupancy_from_world(sim.world)
+
+
+def write_bag(path, fmt, drive, grids=()):
+    steps, camera, mount, laser, _ = drive
+    with SimBagWriter(path, fmt, camera, mount, laser) as w:
+        for topic, grid, yaw in grids:
+            w.write_grid(topic, grid, steps[0].stamp_ns, yaw)
+        for step in steps:
+            w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
+    return path
+
+
+def processed(capsys, bag, out, *more):
+    code, _, err = run(capsys, "process", str(bag), "--out", str(out), *more)
+    assert code == 0, err
+    items = json.loads((out / "garbage.json").read_text())["items"]
+    return np.array([it["position"][:2] for it in items]).reshape(-1, 2), \
+        json.loads((out / "metrics.json").read_text())["run"]
+
+
+@pytest.mark.parametrize("fmt", ["ros1", "ros2"])
+def test_a_bag_that_recorded_its_map_drops_detections_in_it(fmt, short_drive, capsys,
+                                                            tmp_path):
+    """/map in the bag (as map_server publishes it, latched) is read back cell for cell and
+    used as --map is: a map with one block occupied over one item drops that item and keeps
+    the others (so rows, origin and resolution are read the right way round)."""
+    ext = ".bag" if fmt == "ros1" else ""
+    plain, _ = processed(capsys, write_bag(tmp_path / f"plain{ext}", fmt, short_drive),
+                         tmp_path / "p_plain")
+    assert len(plain) >= 2
+    world = short_drive[4]
+    block = world.data.copy()
+    r, c = world.world_to_cell(*plain[0])
+    block[r - 2 : r + 3, c - 2 : c + 3] = 100              # 25 cm over the first item
+    grid = OccupancyGrid(block, world.resolution, world.origin)
+    bag = write_bag(tmp_path / f"mapped{ext}", fmt, short_drive, [("/map", grid, 0.0)])
+    with BagSource([bag]) as source:
+        back, info = source.occupancy_map()
+    assert info == {"map": "/map"} and back.resolution == grid.resolution
+    assert back.origin == pytest.approx(grid.origin) and np.array_equal(back.data, grid.data)
+    got, run_info = processed(capsys, bag, tmp_path / "p_mapped")
+    assert run_info["map"] == "/map" and run_info["rejected_in_map"] > 0
+    assert len(got) == len(plain) - 1
+    assert np.min(np.hypot(*(got - plain[0]).T)) > 0.2          # that item is gone
+    for q in plain[1:]:                                         # the others stay
+        assert np.min(np.hypot(*(got - q).T)) < 0.01
+    again, run_info = processed(capsys, bag, tmp_path / "p_no_map", "--no-map")
+    assert len(again) == len(plain) and run_info["map"] is None
+
+
+def test_a_bag_map_that_cannot_be_used_is_left_out_and_said(short_drive, capsys, tmp_path):
+    """A rotated map, a map in another frame and a costmap are not used, and the run goes
+    on (the map was not asked for): metrics.json says why; a costmap is not a map at all."""
+    world = short_drive[4]
+    full = OccupancyGrid(np.full_like(world.data, 100), world.resolution, world.origin)
+    odom = OccupancyGrid(full.data, world.resolution, world.origin, frame_id="odom")
+    plain, _ = processed(capsys, write_bag(tmp_path / "plain.bag", "ros1", short_drive),
+                         tmp_path / "p_plain")
+    for name, grids, why in (
+            ("rotated", [("/map", full, 0.5)], "rotated"),
+            ("odom", [("/map", odom, 0.0)], "in frame 'odom', the run in 'map'"),
+            ("costmap", [("/move_base/local_costmap/costmap", full, 0.0)], None)):
+        got, run_info = processed(capsys, write_bag(tmp_path / f"{name}.bag", "ros1",
+                                                    short_drive, grids), tmp_path / name)
+        assert len(got) == len(plain) > 0 and run_info["map"] is None, name
+        assert (why is None and "map_problem" not in run_info) or \
+            why in run_info["map_problem"], run_info
 
 
 def test_record_and_process_commands(capsys, tmp_path):

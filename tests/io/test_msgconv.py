@@ -114,6 +114,8 @@ def test_occupancy_grid_messages_round_trip_and_bad_ones_are_refused():
         return Msg(header=Msg(frame_id="map"), info=Msg(**info),
                    data=over.pop("data", f["data"]))
 
+    # nav_msgs/OccupancyGrid: row-major, row 0 (the origin's row) first
+    assert f["data"] == [0, 100, -1, 0, 0, 100]
     g = grid_from_msg(msg())
     assert np.array_equal(g.data, data) and g.resolution == 0.05 and g.origin == (-1.0, 0.5)
     assert g.is_occupied(-0.925, 0.525) and not g.is_occupied(-0.975, 0.525)

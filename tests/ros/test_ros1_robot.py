@@ -280,6 +280,7 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
     from floorsight.robots import robot_profile
     from floorsight.sim.scene import build_scene
     from floorsight.sim.world import load_world
+    from floorsight.sim.world_map import occupancy_from_world
     truth = np.array([o.position[:2] for o in build_scene(
         load_world("supermarket_aisle"), robot_profile("waffle_pi", (320, 240))).objects
         if o.category == "garbage"])
@@ -313,7 +314,9 @@ def test_a_waffle_pi_rgb_only_compressed_recording_live_and_offline(nodes, tmp_p
         # the bridge's latched map (as map_server's) reached the detector
         wait_for(lambda: diag.last is not None and json.loads(diag.last.data)["map"], 10,
                  "the detector to report the map")
-        assert json.loads(diag.last.data)["map"] == "230x78 cells at 0.05 m"
+        world_map = occupancy_from_world(load_world("supermarket_aisle"))
+        assert json.loads(diag.last.data)["map"] == \
+            f"{world_map.width}x{world_map.height} cells at {world_map.resolution:g} m"
     finally:
         markers.close()
         diag.close()

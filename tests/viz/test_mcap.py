@@ -123,8 +123,8 @@ def test_process_writes_mcap_from_a_bag(capsys, tmp_path):
                          "--mcap", str(path))
     assert code == 0, err
     schemas, counts, _ = read_back(path)
-    # process reads posed frames only (no laser), and has no grid without --map.
-    assert set(schemas) == set(TOPICS.values()) - {"/scan", "/map"}
+    # process reads posed frames only (no laser); the grid is the bag's own /map
+    assert set(schemas) == set(TOPICS.values()) - {"/scan"}
     assert counts["/camera/image_raw"] == counts["/detections"] == counts["/tf"] > 10
     assert counts["/garbage_map"] > 0
     assert (tmp_path / "p" / "report.html").is_file()

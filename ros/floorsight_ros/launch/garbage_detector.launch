@@ -17,15 +17,19 @@
   <arg name="use_depth" default="auto"/>
   <arg name="map_frame" default="map"/>
   <arg name="base_frame" default="base_footprint"/>
+  <arg name="map" default="map"/>                  <!-- map_server's topic; /map in a namespace -->
+  <arg name="use_map" default="true"/>
   <arg name="out" default=""/>
   <node name="garbage_detector" pkg="floorsight_ros" type="garbage_detector" output="screen">
     <remap from="camera/rgb/image_raw" to="$(arg rgb)"/>
     <remap from="camera/depth/image_raw" to="$(arg depth)"/>
+    <remap from="map" to="$(arg map)"/>
     <param name="pipeline" value="$(arg pipeline)"/>
     <param name="transport" value="$(arg transport)"/>
     <param name="use_depth" value="$(arg use_depth)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="use_map" value="$(arg use_map)"/>
     <param name="out" value="$(arg out)"/>
   </node>
 </launch>

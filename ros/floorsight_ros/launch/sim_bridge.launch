@@ -6,6 +6,7 @@
   <arg name="size" default="424x240"/>              <!-- "" = the profile's own camera -->
   <arg name="camera_rate" default="30"/>
   <arg name="publish_map_odom" default="true"/>     <!-- false when a localiser runs -->
+  <arg name="publish_map" default="$(arg publish_map_odom)"/>  <!-- false when map_server runs -->
   <arg name="x" default=""/>
   <arg name="y" default=""/>
   <arg name="yaw" default=""/>
@@ -16,6 +17,7 @@
     <param name="size" value="$(arg size)"/>
     <param name="camera_rate" value="$(arg camera_rate)"/>
     <param name="publish_map_odom" value="$(arg publish_map_odom)"/>
+    <param name="publish_map" value="$(arg publish_map)"/>
     <param name="x" value="$(arg x)" if="$(eval arg('x') != '')"/>
     <param name="y" value="$(arg y)" if="$(eval arg('y') != '')"/>
     <param name="yaw" value="$(arg yaw)" if="$(eval arg('yaw') != '')"/>

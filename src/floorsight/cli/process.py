@@ -19,7 +19,9 @@ def process(
     depth: str | None = typer.Option(None, help="Depth topic (default: found by encoding)."),
     info: str | None = typer.Option(None, help="CameraInfo topic."),
     map_yaml: Path | None = typer.Option(None, "--map", help="map_server map to draw on and "
-                                                               "reject detections in shelves."),
+                                         "reject detections in shelves (default: the bag's "
+                                         "own map topic, if it recorded one)."),
+    no_map: bool = typer.Option(False, "--no-map", help="Use no map, not even the bag's."),
     truth: Path | None = typer.Option(None, help="Ground truth JSON (from sim record)."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
@@ -48,12 +50,15 @@ def process(
     from floorsight.runs.views import GarbageViews, open_sink, server_url
 
     gparams = load_garbage_params(params) if params is not None else None
+    if no_map and map_yaml is not None:
+        raise ConfigError("--map and --no-map: give one of them")
     if workers != 1:
         _in_parallel(bags, out, workers, pipeline, gparams, FrameNames(map=map_frame,
-                                                                       base=base_frame))
+                                                                       base=base_frame),
+                     use_map=not no_map)
         return
     grid = load_map_server(map_yaml) if map_yaml is not None else None
-    map_source = str(map_yaml) if map_yaml is not None else None
+    map_info: dict[str, object] = {"map": str(map_yaml) if map_yaml is not None else None}
     gps = build_pipelines([pipeline], gparams, grid)
     true_xy = None
     if truth is not None:
@@ -72,13 +77,16 @@ def process(
     try:
         with BagSource([str(b) for b in bags], rgb, depth, info, names) as source, \
                 Progress(console=rich_console()) as progress:
-            if grid is None and (found := source.occupancy_map()) is not None:
+            if grid is None and not no_map:
                 # the bag recorded its map (map_server, gmapping, cartographer): use it
-                map_source, grid = found
-                gps = build_pipelines([pipeline], gparams, grid)
-                views.grid = grid
-                console.print(f"map: {map_source} from the bag ({grid.width}x{grid.height} "
-                              f"cells at {grid.resolution:g} m)")
+                grid, map_info = source.occupancy_map()
+                if grid is not None:
+                    gps = build_pipelines([pipeline], gparams, grid)
+                    views.grid = grid
+                    console.print(f"map: {map_info['map']} from the bag ({grid.width}x"
+                                  f"{grid.height} cells at {grid.resolution:g} m)")
+                elif "map_problem" in map_info:
+                    console.print(f"map: not used ({map_info['map_problem']})")
             task = progress.add_task("frames", total=None)
             run = run_garbage(source, gps, sample_every=100,
                               on_frame=lambda n, _f: progress.update(task, completed=n),
@@ -92,7 +100,7 @@ def process(
     metrics = write_results(
         folder, run, true_xy, grid,
         title=f"{len(gp.map.items())} items ({pipeline} pipeline) from {len(bags)} bag(s)",
-        run_info={"source": "bag", "bags": [str(b) for b in bags], "map": map_source,
+        run_info={"source": "bag", "bags": [str(b) for b in bags], **map_info,
                   "rejected_in_map": gp.map.rejected_occupied, **facts})
     topics = facts["topics"]
     console.print(f"topics: colour {topics['rgb']}, depth {topics['depth']}, "
@@ -111,7 +119,7 @@ def process(
 
 
 def _in_parallel(bags: list[Path], out: Path, workers: int, pipeline: str,
-                 gparams: object, names: object) -> None:
+                 gparams: object, names: object, use_map: bool = True) -> None:
     from floorsight.errors import InvalidParameterError
     from floorsight.runs.batch import process_bags_in_parallel
 
@@ -127,7 +135,8 @@ def _in_parallel(bags: list[Path], out: Path, workers: int, pipeline: str,
         console.print(f"  {line['bag']}: {what}")
 
     summary = process_bags_in_parallel([str(b) for b in bags], folder, workers, pipeline,
-                                       gparams, names, on_done=done)  # type: ignore[arg-type]
+                                       gparams, names, on_done=done,  # type: ignore[arg-type]
+                                       use_map=use_map)
     failed = [s for s in summary if "error" in s]
     console.print(f"{len(summary) - len(failed)} of {len(summary)} bags mapped with {workers} "
                   f"workers; wrote {folder}/summary.json and one folder per bag")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from collections.abc import Iterator, Sequence
+from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -67,10 +68,26 @@ class BagSource:
         self.frames_read = 0
         self._said_names = False
 
-    def occupancy_map(self) -> tuple[str, OccupancyGrid] | None:
-        """The map the bag recorded (its topic and grid), or None
-        (:func:`~floorsight.io.bags.read_map`)."""
-        return read_map(self._reader)
+    def occupancy_map(self) -> tuple[OccupancyGrid | None, dict[str, Any]]:
+        """The map the bag recorded (:func:`~floorsight.io.bags.read_map`), for the run's
+        map frame, and what ``metrics.json`` says of it (``map``: its topic or None;
+        ``map_problem``: why a recorded map is not used). A map that cannot be read
+        (rotated, cells missing) or is in another frame than ``names.map`` is left out
+        with a warning: it was not asked for, so the run goes on without it."""
+        try:
+            found = read_map(self._reader)
+        except BagError as err:
+            log.warning("the bag's map is not used: %s", err)
+            return None, {"map": None, "map_problem": str(err)}
+        if found is None:
+            return None, {"map": None}
+        topic, grid = found
+        frame = grid.frame_id.lstrip("/")
+        if frame != self.names.map:
+            why = f"{topic} is in frame {frame!r}, the run in {self.names.map!r}"
+            log.warning("the bag's map is not used: %s", why)
+            return None, {"map": None, "map_problem": why}
+        return replace(grid, frame_id=frame), {"map": topic}
 
     def topic_names(self) -> dict[str, str | None]:
         """The colour, depth and camera-info topics in use."""

@@ -12,6 +12,7 @@ import logging
 import math
 import os
 import shutil
+import struct
 import tempfile
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -20,7 +21,7 @@ from types import TracebackType
 from typing import Any
 
 import numpy as np
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
@@ -276,19 +277,24 @@ class SimBagWriter:
     def write_map(self, grid: OccupancyGrid, stamp_ns: int) -> None:
         """The occupancy map on ``/map``, latched, as map_server publishes it (``process``
         then drops detections in its occupied cells, as with ``--map``)."""
-        G = self.ts.types
+        self.write_grid("/map", grid, stamp_ns)
+
+    def write_grid(self, topic: str, grid: OccupancyGrid, stamp_ns: int,
+                   yaw: float = 0.0) -> None:
+        """Any ``nav_msgs/OccupancyGrid`` (a costmap; ``yaw`` rotates its origin)."""
         f = msgconv.grid_fields(grid)
         x, y = f["origin_xy"]
-        origin = G["geometry_msgs/msg/Pose"](
-            position=G["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
-            orientation=G["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
-        info = G["nav_msgs/msg/MapMetaData"](
+        origin = self._T("geometry_msgs/msg/Pose")(
+            position=self._T("geometry_msgs/msg/Point")(x=x, y=y, z=0.0),
+            orientation=self._T("geometry_msgs/msg/Quaternion")(
+                x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+        info = self._T("nav_msgs/msg/MapMetaData")(
             map_load_time=self._stamp(stamp_ns), resolution=f["resolution"],
             width=f["width"], height=f["height"], origin=origin)
-        self._write("/map", "nav_msgs/msg/OccupancyGrid", stamp_ns,
-                    G["nav_msgs/msg/OccupancyGrid"](header=self._header(stamp_ns, grid.frame_id),
-                                                   info=info,
-                                                   data=np.asarray(f["data"], np.int8)))
+        self._write(topic, "nav_msgs/msg/OccupancyGrid", stamp_ns,
+                    self._T("nav_msgs/msg/OccupancyGrid")(
+                        header=self._header(stamp_ns, grid.frame_id), info=info,
+                        data=np.asarray(f["data"], np.int8)))
 
     #: Steps between commits of a ROS 2 sqlite bag (and flushes of an MCAP file), so that a
     #: killed recording keeps all but its last second or so.
@@ -526,15 +532,17 @@ def find_topics(reader: AnyReader, rgb: str | None = None, depth: str | None = N
 
 def read_map(reader: AnyReader) -> tuple[str, OccupancyGrid] | None:
     """The bag's occupancy map, if it recorded one: the last ``nav_msgs/OccupancyGrid`` on
-    its ``map`` topic (a topic named ``map`` or ending in ``/map`` first, else the first of
-    that type), as map_server, gmapping or cartographer publish it; None without one.
+    a topic named ``map`` (``/map``, ``/tb3_0/map``; the shortest name first), as
+    map_server, gmapping or cartographer publish it; None without one. Other grids (a
+    move_base costmap) are not maps of the shelves and are never taken.
 
     Raises:
         BagError: a map that cannot be read (rotated, empty, cells missing).
     """
     maps = sorted({c.topic for c in reader.connections
-                   if c.msgtype == "nav_msgs/msg/OccupancyGrid"},
-                  key=lambda t: (t.rstrip("/").rsplit("/", 1)[-1] != "map", t))
+                   if c.msgtype == "nav_msgs/msg/OccupancyGrid"
+                   and c.topic.rstrip("/").rsplit("/", 1)[-1] == "map"},
+                  key=lambda t: (len(t), t))
     if not maps:
         return None
     topic = maps[0]
@@ -547,7 +555,7 @@ def read_map(reader: AnyReader) -> tuple[str, OccupancyGrid] | None:
         return topic, msgconv.grid_from_msg(reader.deserialize(last[1], last[0].msgtype))
     except InvalidParameterError as err:
         raise BagError(f"{topic}: {err}") from err
-    except Exception as err:  # a corrupt message
+    except (AnyReaderError, struct.error, ValueError, TypeError, IndexError) as err:
         raise BagError(f"{topic}: the map message cannot be read ({_cut(str(err), 200)})"
                        ) from err
 

@@ -359,8 +359,8 @@ def grid_from_msg(msg: Any) -> OccupancyGrid:
         ((2, 3), (-1.0, 0.5), True)
     """
     info = msg.info
-    # the message's float32 resolution back to its decimal value (0.05, not 0.0500000007)
-    w, h, res = int(info.width), int(info.height), float(f"{float(info.resolution):.7g}")
+    # the message's float32 resolution back to its shortest decimal (0.05, not 0.0500000007)
+    w, h, res = int(info.width), int(info.height), float(str(np.float32(info.resolution)))
     if w <= 0 or h <= 0 or not (math.isfinite(res) and res > 0):
         raise InvalidParameterError(f"map message: {w}x{h} cells at {res} m: needs at least "
                                     "one cell and a resolution > 0")

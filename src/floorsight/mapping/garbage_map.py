@@ -151,7 +151,10 @@ class GarbageMap:
         p = self.params
         dets = []
         for d in detections:
-            if self.grid is not None and self.grid.is_occupied(d.x, d.y):
+            # a grid is applied only to detections in its own frame (a bag placed in odom
+            # when it has no map frame keeps its detections)
+            if self.grid is not None and d.frame_id == self.grid.frame_id and \
+                    self.grid.is_occupied(d.x, d.y):
                 self.rejected_occupied += 1
                 continue
             dets.append(d)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.io import msgconv
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline import GarbageParams, GarbagePipeline, PosedFrame
 from floorsight.pipeline.params import SECTIONS, garbage_params_from_dict
 from floorsight.ros1 import convert
@@ -120,16 +122,20 @@ class _Detector:
             rospy.logwarn_throttle(30.0, "%s: the map on %s is not used: %s", rospy.get_name(),
                                    rospy.resolve_name("map"), err)
             return
-        if grid.frame_id != self.map_frame:
+        frame = grid.frame_id.lstrip("/")
+        if frame != self.map_frame:
             rospy.logwarn_throttle(30.0, "%s: the map on %s is in frame %s, not %s: not used",
-                                   rospy.get_name(), rospy.resolve_name("map"), grid.frame_id,
+                                   rospy.get_name(), rospy.resolve_name("map"), frame,
                                    self.map_frame)
             return
         with self.lock:
-            self.gp.map.grid = grid
-        self.map_info = f"{grid.width}x{grid.height} cells at {grid.resolution:g} m"
-        rospy.loginfo("%s: map %s (%s): detections in its occupied cells are dropped",
-                      rospy.get_name(), rospy.resolve_name("map"), self.map_info)
+            self.gp.map.grid = replace(grid, frame_id=frame)
+        info = f"{grid.width}x{grid.height} cells at {grid.resolution:g} m"
+        if info != self.map_info:       # gmapping republishes every few seconds
+            rospy.loginfo("%s: map %s (%s): detections in its occupied cells (and beyond "
+                          "its edge) are dropped", rospy.get_name(), rospy.resolve_name("map"),
+                          info)
+        self.map_info = info
 
     def posed(self, rgb: Any, depth: Any | None, info: CameraInfoMsg) -> PosedFrame:
         stamp = rgb.header.stamp
@@ -294,12 +300,14 @@ def _main() -> None:
     det = _Detector()
     out = param("out", "")
     if out:
-        rospy.on_shutdown(lambda: _write(Path(out), det.run))
+        rospy.on_shutdown(lambda: _write(Path(out), det.run, det.gp.map.grid, det.map_info))
     det.subscribe()
     rospy.spin()
 
 
-def _write(folder: Path, run: GarbageRun) -> None:
+def _write(folder: Path, run: GarbageRun, grid: OccupancyGrid | None, map_info: str | None
+           ) -> None:
     from floorsight.runs.results import write_results
 
-    write_results(folder, run, run_info={"source": "ros1", "node": rospy.get_name()})
+    write_results(folder, run, grid=grid, run_info={"source": "ros1", "node": rospy.get_name(),
+                                                    "map": map_info})

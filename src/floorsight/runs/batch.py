@@ -28,7 +28,7 @@ def bag_folder_name(path: str | Path) -> str:
 
 
 def process_one_bag(bag: str, out: str, pipeline: str, params: GarbageParams | None,
-                    names: FrameNames) -> dict[str, Any]:
+                    names: FrameNames, use_map: bool = True) -> dict[str, Any]:
     """One bag through the one pipeline into ``out`` (run in a worker process).
 
     Args:
@@ -37,6 +37,7 @@ def process_one_bag(bag: str, out: str, pipeline: str, params: GarbageParams | N
         pipeline: ``floor`` or ``thesis``.
         params: the thresholds (None: the defaults).
         names: the map / odom / base frame names.
+        use_map: drop detections in the bag's own map (its ``map`` topic), if it has one.
 
     Returns:
         The bag's line of the summary: items, frames, skipped frames, topics, or the error.
@@ -47,12 +48,12 @@ def process_one_bag(bag: str, out: str, pipeline: str, params: GarbageParams | N
 
     try:
         with BagSource([bag], names=names) as source:
-            found = source.occupancy_map()
-            grid = found[1] if found is not None else None
+            grid, map_info = source.occupancy_map() if use_map else (None, {"map": None})
             run = run_garbage(source, build_pipelines([pipeline], params, grid))
             facts = bag_info(source)
         write_results(Path(out), run, grid=grid, run_info={
-            "source": "bag", "bags": [bag], "map": found[0] if found else None, **facts})
+            "source": "bag", "bags": [bag], **map_info,
+            "rejected_in_map": run.main.map.rejected_occupied, **facts})
     except FloorsightError as err:
         return {"bag": bag, "out": out, "error": str(err)}
     return {"bag": bag, "out": out, "items": len(run.main.map.items()),
@@ -63,8 +64,8 @@ def process_one_bag(bag: str, out: str, pipeline: str, params: GarbageParams | N
 def process_bags_in_parallel(bags: Sequence[str | Path], out: Path, workers: int,
                              pipeline: str = "floor", params: GarbageParams | None = None,
                              names: FrameNames = FrameNames(),
-                             on_done: Callable[[dict[str, Any]], None] | None = None
-                             ) -> list[dict[str, Any]]:
+                             on_done: Callable[[dict[str, Any]], None] | None = None,
+                             use_map: bool = True) -> list[dict[str, Any]]:
     """Every bag in its own process, ``workers`` at a time; writes ``out/summary.json``.
 
     Args:
@@ -75,6 +76,7 @@ def process_bags_in_parallel(bags: Sequence[str | Path], out: Path, workers: int
         params: the thresholds.
         names: the frame names to look up.
         on_done: called with each bag's summary line as it finishes (progress).
+        use_map: drop detections in each bag's own map, if it recorded one.
 
     Returns:
         The summary lines in the order of ``bags``.
@@ -91,8 +93,8 @@ def process_bags_in_parallel(bags: Sequence[str | Path], out: Path, workers: int
     ctx = multiprocessing.get_context("spawn")     # no forked OpenCV/OpenGL state
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         futures = {pool.submit(process_one_bag, str(b), str(out / f), pipeline, params,
-                               names): i for i, (b, f) in enumerate(zip(bags, folders,
-                                                                        strict=True))}
+                               names, use_map): i for i, (b, f) in enumerate(zip(bags, folders,
+                                                                                 strict=True))}
         for fut in as_completed(futures):
             line = fut.result()
             lines[futures[fut]] = line
