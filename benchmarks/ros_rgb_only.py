@@ -22,8 +22,6 @@ import argparse
 import json
 import math
 import os
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -40,55 +38,12 @@ from floorsight.sim.patrol import aisle_waypoints
 from floorsight.sim.scene import build_scene
 from floorsight.sim.world import load_world
 
+# the ROS tests' process helpers (a roscore on a free port, nodes in their own groups)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.ros.conftest import Processes, free_port, wait_for
+
 TOPICS = ["/camera/rgb/image_raw/compressed", "/camera/rgb/camera_info", "/tf", "/tf_static",
           "/map"]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def wait_for(cond, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return
-        time.sleep(0.1)
-    raise RuntimeError(f"timed out after {timeout:.0f} s waiting for {what}")
-
-
-class Procs:
-    """Processes in their own groups, logged to ``logdir``, stopped with SIGINT."""
-
-    def __init__(self, env: dict[str, str], logdir: Path) -> None:
-        self.env, self.logdir, self.procs = env, logdir, []  # type: ignore[var-annotated]
-
-    def start(self, name: str, *argv: str) -> subprocess.Popen:
-        log = open(self.logdir / f"{name}.log", "w")  # noqa: SIM115
-        p = subprocess.Popen(list(argv), env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                             start_new_session=True)
-        self.procs.append(p)
-        return p
-
-    def node(self, name: str, *args: str) -> subprocess.Popen:
-        return self.start(name, sys.executable, "-m", "floorsight.cli.main", "ros", name,
-                          *args)
-
-    @staticmethod
-    def stop(p: subprocess.Popen) -> None:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGINT)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
-
-    def stop_all(self) -> None:
-        for p in reversed(self.procs):
-            self.stop(p)
 
 
 def one_seed(seed: int, size: str, rtf: float, folder: Path) -> dict[str, object]:
@@ -105,7 +60,7 @@ def one_seed(seed: int, size: str, rtf: float, folder: Path) -> dict[str, object
                ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(folder), ROS_LOG_DIR=str(folder / "log"),
                MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
-    procs = Procs(env, folder)
+    procs = Processes(env, folder)
     bag = folder / "waffle_pi.bag"
     t0 = time.monotonic()
     try:
