@@ -196,3 +196,23 @@ def test_depth_sightings_keep_the_fixed_limits():
 def test_noise_sigmas_is_checked():
     with pytest.raises(ValueError, match="noise_sigmas"):
         MapParams(noise_sigmas=-1.0)
+
+
+def test_an_occupancy_map_applies_to_detections_in_its_own_frame_only(caplog):
+    """A map in `map` drops what lies in its occupied cells; detections placed in `odom` (a
+    bag without a map frame) are not judged by it, and the map says so once."""
+    from dataclasses import replace
+
+    from floorsight.mapping.occupancy import OccupancyGrid
+
+    walls = OccupancyGrid(np.full((40, 40), 100, np.int8), 0.05, (-1.0, -1.0), "map")
+    in_map = GarbageMap(grid=walls)
+    in_map.update([rgb_det(0.0, 0.0, 0, (-1.0, 0.0), 0.02)], 0)
+    assert in_map.rejected_occupied == 1 and not in_map.items(confirmed_only=False)
+    in_odom = GarbageMap(grid=walls)
+    with caplog.at_level("WARNING"):
+        for k in range(2):
+            in_odom.update([replace(rgb_det(0.0, 0.0, k, (-1.0, 0.0), 0.02), frame_id="odom")],
+                           k)
+    assert in_odom.rejected_occupied == 0 and len(in_odom.items(confirmed_only=False)) == 1
+    assert sum("not applied" in r.message for r in caplog.records) == 1

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import csv
 import io
+import logging
 import math
 from collections import Counter
 from dataclasses import dataclass, field
@@ -35,6 +36,8 @@ import numpy as np
 from floorsight.errors import ConfigError
 from floorsight.mapping.localise import Detection
 from floorsight.mapping.occupancy import OccupancyGrid
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -143,6 +146,7 @@ class GarbageMap:
         self._next_key = 1
         self._next_id = 1
         self.rejected_occupied = 0
+        self._said_frame = False
 
     # -- fusion ------------------------------------------------------------------------
 
@@ -153,8 +157,12 @@ class GarbageMap:
         for d in detections:
             # a grid is applied only to detections in its own frame (a bag placed in odom
             # when it has no map frame keeps its detections)
-            if self.grid is not None and d.frame_id == self.grid.frame_id and \
-                    self.grid.is_occupied(d.x, d.y):
+            if self.grid is not None and d.frame_id != self.grid.frame_id:
+                if not self._said_frame:
+                    self._said_frame = True
+                    log.warning("the occupancy map is in frame %s, the detections in %s: "
+                                "it is not applied", self.grid.frame_id, d.frame_id)
+            elif self.grid is not None and self.grid.is_occupied(d.x, d.y):
                 self.rejected_occupied += 1
                 continue
             dets.append(d)
