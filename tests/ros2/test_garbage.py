@@ -1,6 +1,6 @@
 """The ROS 2 garbage_detector fed by the ROS 2 sim_bridge (supermarket aisle, d435_floor,
-DDS, separate processes) makes the same map as the offline pipeline on the frames it
-received."""
+DDS, separate processes), with depth and without, makes the same map as the offline
+pipeline on the frames it received."""
 
 from __future__ import annotations
 
@@ -44,6 +44,21 @@ def _stamp(t: idl.Time) -> int:
 
 def test_ros2_garbage_detector_matches_the_offline_pipeline(
         procs: Procs, dds_domain: int, tmp_path: Path) -> None:
+    detect_and_compare(procs, dds_domain, tmp_path, [], with_depth=True)
+
+
+def test_ros2_garbage_detector_maps_from_a_camera_without_depth(
+        procs: Procs, dds_domain: int, tmp_path: Path) -> None:
+    """The ROS 2 TurtleBot3 simulation's camera has no depth: the detector notices (no depth
+    for a second of images), places items on the floor plane from the mount, and maps what
+    the offline pipeline maps from the same frames."""
+    detect_and_compare(procs, dds_domain, tmp_path, ["-p", "depth:=false"], with_depth=False)
+
+
+def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_args: list[str],
+                       with_depth: bool) -> None:
+    """The detector on the bridge's aisle drive; its map against the offline pipeline's on
+    the frames it kept."""
     rec = tmp_path / "rec"
     d = str(dds_domain)
     detector = procs.start("ros2", "garbage_detector", "--domain-id", d, "--ros-args",
@@ -52,7 +67,7 @@ def test_ros2_garbage_detector_matches_the_offline_pipeline(
     bridge = procs.start("ros2", "sim_bridge", "--domain-id", d, "--ros-args",
                          "-p", "world:=supermarket_aisle", "-p", "profile:=d435_floor",
                          "-p", "size:=424x240", "-p", "rate:=10", "-p", "garbage_seed:=0",
-                         "-p", f"duration:={SECONDS}", name="sim_bridge")
+                         "-p", f"duration:={SECONDS}", *bridge_args, name="sim_bridge")
     dp = DomainParticipant(dds_domain)
     images, states, poses = Inbox(), Inbox(), Inbox()
     _r = [DataReader(dp, Topic(dp, "rt/camera/image_raw", idl.Image), SENSOR,
@@ -80,6 +95,7 @@ def test_ros2_garbage_detector_matches_the_offline_pipeline(
 
     saved = json.loads((rec / "map.json").read_text())
     files = sorted(rec.glob("frame_*.npz"))
+    assert all((load_frame(f)[0].depth is not None) == with_depth for f in files)
     # A detector slower than the camera drops frames (keep-last, as in ROS 2): on a loaded
     # 2-core machine it keeps about half; whatever it kept is what is compared below.
     assert saved["frames"] == len(files) >= 0.3 * SECONDS * 10

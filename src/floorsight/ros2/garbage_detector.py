@@ -1,9 +1,14 @@
-"""The ROS 2 garbage_detector: colour + depth + camera info in, matched by stamp within
+"""The ROS 2 garbage_detector: colour (+ depth) + camera info in, matched by stamp within
 ``-p slop:=0.05`` s (``-p image_transport:=compressed`` and
 ``-p depth_transport:=compressedDepth`` take image_transport's compressed streams); the
 map -> base pose looked up in ``/tf`` at the image's stamp and the camera mount in
 ``/tf_static``; ``/garbage/markers`` (MarkerArray, stable ids) and ``/garbage/poses``
 (PoseArray), both transient local, and ``/garbage/image`` out.
+
+A camera without depth (the ROS 2 TurtleBot3 simulation's, a Waffle Pi's) is detected when
+no depth has come for a second of image stamps (``-p use_depth:=auto``), said once in the
+log, and items are placed on the floor plane from the camera mount; ``use_depth:=false``
+forces it, ``true`` waits for depth.
 
 Every frame goes through :func:`process_frame`, the one call into the garbage pipeline.
 ``-p record:=DIR`` keeps each processed frame (``frame_NNNNN.npz``) and, on shutdown, the
@@ -24,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from floorsight.errors import FloorsightError, TransformLookupError
+from floorsight.errors import ConfigError, FloorsightError, TransformLookupError
 from floorsight.geometry.frames import TransformTree
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
@@ -113,6 +118,11 @@ class _Detector:
         self.map_frame = str(p("map_frame", "map"))
         self.base_frame = str(p("base_frame", "base_footprint"))
         self.slop_ns = int(float(p("slop", 0.05)) * 1e9)
+        self.use_depth = str(p("use_depth", "auto")).lower()
+        if self.use_depth not in ("auto", "true", "false"):
+            raise ConfigError(f"use_depth = {self.use_depth!r}: allowed auto, true, false")
+        self.first_rgb: int | None = None
+        self.said_rgb_only = False
         rec = str(p("record", ""))
         self.record = Path(rec) if rec else None
         if self.record is not None:
@@ -179,13 +189,33 @@ class _Detector:
         best = min(store, key=lambda s: abs(s - stamp), default=None)
         return store[best] if best is not None and abs(best - stamp) <= slop else None
 
+    def _without_depth(self, stamp: int) -> bool:
+        """Whether the frame at ``stamp`` goes without depth: forced, or (auto) no depth
+        within the second of image stamps before it, once a second of images has come."""
+        if self.use_depth != "auto":
+            return self.use_depth == "false"
+        assert self.first_rgb is not None
+        if stamp - self.first_rgb < 10**9:
+            return False                 # depth may still be on its way
+        newest = max(self.depth, default=None)
+        if newest is not None and stamp - newest < 10**9:
+            return False
+        if not self.said_rgb_only:
+            self.said_rgb_only = True
+            log.info("no depth on %s: placing items on the floor plane from the camera "
+                     "mount (RGB only)", tb3.DEPTH)
+        return True
+
     def try_frames(self) -> None:
+        if self.rgb:
+            self.first_rgb = min(self.rgb) if self.first_rgb is None else self.first_rgb
         for stamp in sorted(self.rgb):
             if stamp in self.done:
                 continue
-            depth = self._near(self.depth, stamp, self.slop_ns)
             info = self._near(self.info, stamp, self.slop_ns)
-            if depth is None or info is None:
+            depth = None if self.use_depth == "false" else \
+                self._near(self.depth, stamp, self.slop_ns)
+            if info is None or (depth is None and not self._without_depth(stamp)):
                 continue
             status = self.try_frame(stamp, self.rgb[stamp], depth, info)
             if status == "wait":
@@ -195,7 +225,7 @@ class _Detector:
             self.done.discard(s)
             self.rgb.pop(s, None)
 
-    def try_frame(self, stamp: int, rgb: Any, depth: Any, info: Any) -> str:
+    def try_frame(self, stamp: int, rgb: Any, depth: Any | None, info: Any) -> str:
         fid = str(rgb.header.frame_id)
         try:
             T_mb = self.tree.lookup(self.map_frame, self.base_frame, stamp)
@@ -210,7 +240,8 @@ class _Detector:
             return "skip"
         try:
             cam = msgconv.camera_info_from_msg(info, fid)
-            frame = Frame(stamp, fid, msgs.bgr_of(rgb), cam, msgs.depth_of(depth))
+            frame = Frame(stamp, fid, msgs.bgr_of(rgb), cam,
+                          msgs.depth_of(depth) if depth is not None else None)
         except FloorsightError as err:
             self._warn("camera", err)
             return "skip"
