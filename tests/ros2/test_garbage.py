@@ -19,6 +19,7 @@ from floorsight.robots import robot_profile
 from floorsight.ros2.garbage_detector import load_frame
 from floorsight.sim.scene import build_scene
 from floorsight.sim.world import load_world
+from floorsight.sim.world_map import occupancy_from_world
 from floorsight.types import Frame
 from tests.ros2 import idl
 from tests.ros2.conftest import Procs, wait_for
@@ -27,9 +28,10 @@ from tests.ros2.dds_helpers import LATCHED, RELIABLE, SENSOR, Inbox, driving
 SECONDS = 8.0
 
 
-# The offline pipeline: the one path, on the frames the node recorded.
+# The offline pipeline: the one path, on the frames the node recorded, with the map the
+# bridge published (as map_server's) and the node used.
 def offline_pipeline(T_base_cam: Transform) -> GarbagePipeline:
-    return GarbagePipeline("floor")
+    return GarbagePipeline("floor", grid=occupancy_from_world(load_world("supermarket_aisle")))
 
 
 def run_offline(gp: GarbagePipeline, frame: Frame, T_map_base: Transform,
@@ -91,6 +93,10 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
         return isinstance(s, idl.String) and int(s.data.split("stamp=")[1]) >= (
             last_stamp - 5 * 10**8)
     wait_for(caught_up, 60, "the detector to process the last frames", procs=[detector])
+    state = states.last()
+    assert isinstance(state, idl.String)
+    world_map = occupancy_from_world(load_world("supermarket_aisle"))
+    assert f"map={world_map.width}x{world_map.height} " in state.data, state.data
     assert procs.stop(detector) == 0, procs.logs()
 
     saved = json.loads((rec / "map.json").read_text())

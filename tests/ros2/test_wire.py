@@ -14,6 +14,7 @@ from cyclonedds.idl import IdlStruct
 from floorsight.errors import InvalidParameterError
 from floorsight.geometry.transform import Transform
 from floorsight.mapping.garbage_map import GarbageItem
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.ros2 import messages as msgs
 from floorsight.ros2 import names, tb3, wire
 from floorsight.ros2.qos import DEFAULT, LATCHED, SENSOR_DATA, TF, QoS
@@ -53,6 +54,8 @@ def samples() -> dict[str, object]:
         "markers": msgs.garbage_markers([_item(1, 1.0, 2.0), _item(4, -0.5, 0.25)], "map",
                                         S)[0],
         "poses": msgs.garbage_markers([_item(1, 1.0, 2.0)], "map", S)[1],
+        "map": msgs.occupancy_msg(OccupancyGrid(np.array([[0, 100, -1], [0, 0, 100]], np.int8),
+                                                0.05, (-1.0, 0.5)), S),
     }
 
 

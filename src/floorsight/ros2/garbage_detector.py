@@ -8,7 +8,8 @@ map -> base pose looked up in ``/tf`` at the image's stamp and the camera mount 
 A camera without depth (the ROS 2 TurtleBot3 simulation's, a Waffle Pi's) is detected when
 no depth has come for a second of image stamps (``-p use_depth:=auto``), said once in the
 log, and items are placed on the floor plane from the camera mount; ``use_depth:=false``
-forces it, ``true`` waits for depth.
+forces it, ``true`` waits for depth. The occupancy map on ``/map`` (Nav2 map_server's,
+transient local; ``-p use_map:=false`` ignores it) drops detections in its occupied cells.
 
 Every frame goes through :func:`process_frame`, the one call into the garbage pipeline.
 ``-p record:=DIR`` keeps each processed frame (``frame_NNNNN.npz``) and, on shutdown, the
@@ -24,6 +25,7 @@ import json
 import logging
 from collections import Counter
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +35,7 @@ from floorsight.errors import ConfigError, FloorsightError, TransformLookupError
 from floorsight.geometry.frames import TransformTree
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline import FrameResult, GarbagePipeline, PosedFrame
 from floorsight.ros2 import messages as msgs
 from floorsight.ros2 import tb3
@@ -123,6 +126,8 @@ class _Detector:
             raise ConfigError(f"use_depth = {self.use_depth!r}: allowed auto, true, false")
         self.first_rgb: int | None = None
         self.said_rgb_only = False
+        self.grid: OccupancyGrid | None = None
+        self.map_info = "none"
         rec = str(p("record", ""))
         self.record = Path(rec) if rec else None
         if self.record is not None:
@@ -147,6 +152,8 @@ class _Detector:
             (tb3.CAMERA_INFO, msgs.CAMERA_INFO, self.info))
         for topic, msgtype, store in streams:
             tb3.subscription(node, topic, self._keep(store), msgtype)
+        if bool(p("use_map", True)):
+            tb3.subscription(node, tb3.MAP, self.on_map)
         tb3.subscription(node, tb3.TF_TOPIC, self.on_tf)
         tb3.subscription(node, tb3.TF_STATIC, self.on_tf_static)
 
@@ -162,6 +169,28 @@ class _Detector:
                 store.pop(min(store))
             self.try_frames()
         return cb
+
+    def on_map(self, msg: Any) -> None:
+        """The occupancy map (Nav2 map_server's, transient local): detections in its
+        occupied cells are dropped, as ``floorsight process --map`` drops them."""
+        try:
+            grid = msgconv.grid_from_msg(msg)
+        except FloorsightError as err:
+            self._warn("map", err)
+            return
+        frame = grid.frame_id.lstrip("/")
+        if frame != self.map_frame:
+            self._warn("map", ConfigError(f"the map is in frame {frame}, not {self.map_frame}:"
+                                          " not used"))
+            return
+        self.grid = replace(grid, frame_id=frame)
+        if self.gp is not None:
+            self.gp.map.grid = self.grid
+        info = f"{grid.width}x{grid.height}"
+        if info != self.map_info:
+            log.info("map %s (%s cells at %g m): detections in its occupied cells are "
+                     "dropped", tb3.MAP, info, grid.resolution)
+        self.map_info = info
 
     def on_tf(self, msg: Any) -> None:
         for t in msg.transforms:
@@ -247,6 +276,7 @@ class _Detector:
             return "skip"
         if self.gp is None:
             self.gp = make_pipeline(self.pipeline, self.T_base_cam, self.map_frame)
+            self.gp.map.grid = self.grid
         if self.record is not None:
             save_frame(self.record / f"frame_{self.processed:05d}.npz", frame, T_mb,
                        self.T_base_cam)
@@ -259,7 +289,8 @@ class _Detector:
         assert self.gp is not None
         items = self.gp.map.items()
         self.state.publish(msgs.string_msg(
-            f"frames={self.processed} items={len(items)} stamp={stamp}"))
+            f"frames={self.processed} items={len(items)} map={self.map_info} "
+            f"rejected_in_map={self.gp.map.rejected_occupied} stamp={stamp}"))
         if result is None:
             return
         markers, poses = msgs.garbage_markers(items, self.map_frame, stamp)

@@ -19,6 +19,7 @@ import numpy as np
 
 from floorsight.geometry.transform import Transform, matrix_to_quaternion
 from floorsight.io import msgconv
+from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.ros2.wire import msg_class
 from floorsight.types import CameraInfo, Pose2D
 from floorsight.types import LaserScan as CoreScan
@@ -35,8 +36,9 @@ TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
 MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
 POSE_ARRAY = "geometry_msgs/msg/PoseArray"
 STRING = "std_msgs/msg/String"
+OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
 ALL_TYPES = (IMAGE, COMPRESSED, CAMERA_INFO, SCAN, ODOM, TF, CLOCK, TWIST, TWIST_STAMPED,
-             MARKER_ARRAY, POSE_ARRAY, STRING)
+             MARKER_ARRAY, POSE_ARRAY, STRING, OCCUPANCY_GRID)
 """Every message type the ROS 2 nodes publish or subscribe to."""
 
 
@@ -287,6 +289,16 @@ def clock_msg(stamp: int) -> Any:
 def string_msg(text: str) -> Any:
     """A std_msgs/msg/String."""
     return _m(STRING)(data=text)
+
+
+def occupancy_msg(grid: OccupancyGrid, stamp: int) -> Any:
+    """A nav_msgs/msg/OccupancyGrid, as Nav2's map_server publishes it."""
+    f = msgconv.grid_fields(grid)
+    info = _m("nav_msgs/msg/MapMetaData")(
+        map_load_time=time_msg(stamp), resolution=f["resolution"], width=f["width"],
+        height=f["height"], origin=pose_msg(*f["origin_xy"]))
+    return _m(OCCUPANCY_GRID)(header=header(stamp, grid.frame_id), info=info,
+                              data=np.asarray(f["data"], np.int8))
 
 
 def garbage_markers(items: list[Any], frame: str, stamp: int) -> tuple[Any, Any]:

@@ -29,6 +29,7 @@ from floorsight.ros2 import tb3
 from floorsight.ros2.node import Node, Publisher
 from floorsight.sim.simulator import BASE_FRAME, LASER_FRAME, Simulator
 from floorsight.sim.world import load_world
+from floorsight.sim.world_map import occupancy_from_world
 from floorsight.vision.crop import parse_size
 
 log = logging.getLogger(__name__)
@@ -69,6 +70,9 @@ def run(node: Node) -> None:
 
     tb3.subscription(node, tb3.CMD_VEL, on_cmd, tb3.cmd_vel_type(stamped))
     s0 = sim.stamp_ns
+    if bool(p("publish_map", True)):
+        # as Nav2's map_server would (transient local); off when map_server or SLAM runs
+        pub(tb3.MAP).publish(msgs.occupancy_msg(occupancy_from_world(world), s0))
     T_base_laser = Transform(np.eye(3), np.array(prof.laser_xyz))
     tf_static.publish(msgs.tf_msg([
         msgs.transform_msg(s0, BASE_FRAME, sim.camera_info.frame_id, sim.T_base_camera),

@@ -31,6 +31,7 @@ CMD_VEL = "/cmd_vel"
 MARKERS = "/garbage/markers"
 POSES = "/garbage/poses"
 GARBAGE_IMAGE = "/garbage/image"
+MAP = "/map"
 
 TOPICS: dict[str, tuple[str, QoS]] = {
     IMAGE: (msgs.IMAGE, SENSOR_DATA),
@@ -48,6 +49,7 @@ TOPICS: dict[str, tuple[str, QoS]] = {
     MARKERS: (msgs.MARKER_ARRAY, LATCHED),
     POSES: (msgs.POSE_ARRAY, LATCHED),
     GARBAGE_IMAGE: (msgs.IMAGE, SENSOR_DATA),
+    MAP: (msgs.OCCUPANCY_GRID, LATCHED),
 }
 """Topic -> (type, QoS). ``/cmd_vel`` is TwistStamped on Jazzy's TurtleBot3; the nodes
 take ``-p cmd_vel_stamped:=false`` for robots that still listen to Twist."""
