@@ -236,8 +236,8 @@ class _Detector:
         return True
 
     def try_frames(self) -> None:
-        if self.rgb:
-            self.first_rgb = min(self.rgb) if self.first_rgb is None else self.first_rgb
+        if self.rgb and (self.first_rgb is None or min(self.rgb) < self.first_rgb):
+            self.first_rgb = min(self.rgb)       # the first image (again, if time went back)
         for stamp in sorted(self.rgb):
             if stamp in self.done:
                 continue
