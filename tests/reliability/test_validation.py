@@ -186,6 +186,7 @@ def test_world_names_are_short_and_printable(tmp_path, name):
     ("origin", "5", "origin"),
     ("origin", "[.inf, 0, 0]", "origin"),
     ("origin", "abc", "origin"),
+    ("origin", "[0, 0, 0.5]", "rotated maps are not supported"),
     ("occupied_thresh", "7", "occupied_thresh"),
     ("image", "nope.pgm", "image"),
 ])

@@ -103,6 +103,11 @@ def load_map_server(yaml_path: str | Path) -> OccupancyGrid:
             len(origin) not in (2, 3):
         raise ConfigError(f"{y}: key 'origin' must be a list [x, y, yaw] (metres, radians)")
     ox, oy = (_number(y, "origin", v, -1e6, 1e6) for v in origin[:2])
+    yaw = _number(y, "origin", origin[2], -1e6, 1e6) if len(origin) == 3 else 0.0
+    if abs(yaw) > 1e-3:
+        # ignoring it would put every shelf in the wrong place
+        raise ConfigError(f"{y}: key 'origin': yaw {yaw:g} rad: rotated maps are not "
+                          "supported (yaw must be 0)")
     occupied = _number(y, "occupied_thresh", meta.get("occupied_thresh", 0.65), 0.0, 1.0)
     free = _number(y, "free_thresh", meta.get("free_thresh", 0.196), 0.0, 1.0)
     img_path = y.parent / str(meta["image"])
