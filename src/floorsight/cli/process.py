@@ -81,7 +81,8 @@ def process(
                 # the bag recorded its map (map_server, gmapping, cartographer): use it
                 grid, map_info = source.occupancy_map()
                 if grid is not None:
-                    gps = build_pipelines([pipeline], gparams, grid)
+                    for each in gps.values():
+                        each.map.grid = grid
                     views.grid = grid
                     console.print(f"map: {map_info['map']} from the bag ({grid.width}x"
                                   f"{grid.height} cells at {grid.resolution:g} m)")

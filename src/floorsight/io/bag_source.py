@@ -19,7 +19,6 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from collections.abc import Iterator, Sequence
-from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -75,19 +74,13 @@ class BagSource:
         (rotated, cells missing) or is in another frame than ``names.map`` is left out
         with a warning: it was not asked for, so the run goes on without it."""
         try:
-            found = read_map(self._reader)
+            found = read_map(self._reader, self.names.map)
         except BagError as err:
             log.warning("the bag's map is not used: %s", err)
             return None, {"map": None, "map_problem": str(err)}
         if found is None:
             return None, {"map": None}
-        topic, grid = found
-        frame = grid.frame_id.lstrip("/")
-        if frame != self.names.map:
-            why = f"{topic} is in frame {frame!r}, the run in {self.names.map!r}"
-            log.warning("the bag's map is not used: %s", why)
-            return None, {"map": None, "map_problem": why}
-        return replace(grid, frame_id=frame), {"map": topic}
+        return found[1], {"map": found[0]}
 
     def topic_names(self) -> dict[str, str | None]:
         """The colour, depth and camera-info topics in use."""

@@ -530,14 +530,16 @@ def find_topics(reader: AnyReader, rgb: str | None = None, depth: str | None = N
     return BagTopics(rgb, depth, info, listing)
 
 
-def read_map(reader: AnyReader) -> tuple[str, OccupancyGrid] | None:
+def read_map(reader: AnyReader, frame: str | None = None
+             ) -> tuple[str, OccupancyGrid] | None:
     """The bag's occupancy map, if it recorded one: the last ``nav_msgs/OccupancyGrid`` on
     a topic named ``map`` (``/map``, ``/tb3_0/map``; the shortest name first), as
     map_server, gmapping or cartographer publish it; None without one. Other grids (a
     move_base costmap) are not maps of the shelves and are never taken.
 
     Raises:
-        BagError: a map that cannot be read (rotated, empty, cells missing).
+        BagError: a map that cannot be read (rotated, empty, cells missing), or is in
+            another frame than ``frame`` (when given).
     """
     maps = sorted({c.topic for c in reader.connections
                    if c.msgtype == "nav_msgs/msg/OccupancyGrid"
@@ -552,7 +554,8 @@ def read_map(reader: AnyReader) -> tuple[str, OccupancyGrid] | None:
     if last is None:
         return None
     try:
-        return topic, msgconv.grid_from_msg(reader.deserialize(last[1], last[0].msgtype))
+        return topic, msgconv.grid_from_msg(reader.deserialize(last[1], last[0].msgtype),
+                                            frame)
     except InvalidParameterError as err:
         raise BagError(f"{topic}: {err}") from err
     except (AnyReaderError, struct.error, ValueError, TypeError, IndexError) as err:

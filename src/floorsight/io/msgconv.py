@@ -342,13 +342,17 @@ def transform_fields(T: Transform) -> tuple[tuple[float, float, float],
     return (x, y, z), T.quaternion()
 
 
-def grid_from_msg(msg: Any) -> OccupancyGrid:
+def grid_from_msg(msg: Any, frame: str | None = None) -> OccupancyGrid:
     """A ``nav_msgs/OccupancyGrid`` (map_server's, gmapping's, cartographer's ``map``) as an
-    :class:`~floorsight.mapping.occupancy.OccupancyGrid`.
+    :class:`~floorsight.mapping.occupancy.OccupancyGrid` (its frame without a leading ``/``).
+
+    Args:
+        msg: the message.
+        frame: the frame the map must be in (the map frame of its user), or None for any.
 
     Raises:
-        InvalidParameterError: an empty or rotated map, a resolution <= 0, or data of
-            another length than width x height.
+        InvalidParameterError: an empty or rotated map, a resolution <= 0, data of another
+            length than width x height, or a map in another frame than ``frame``.
 
     Example:
         >>> from types import SimpleNamespace as M
@@ -373,9 +377,12 @@ def grid_from_msg(msg: Any) -> OccupancyGrid:
                       else msg.data).astype(np.int8, copy=False)
     if data.size != w * h:
         raise InvalidParameterError(f"map message: {data.size} cells for {w}x{h}")
+    frame_id = str(msg.header.frame_id).lstrip("/") or "map"
+    if frame is not None and frame_id != frame:
+        raise InvalidParameterError(f"map message: in frame {frame_id!r}, the run in {frame!r}")
     return OccupancyGrid(data.reshape(h, w).copy(), res,
                          (float(info.origin.position.x), float(info.origin.position.y)),
-                         str(msg.header.frame_id) or "map")
+                         frame_id)
 
 
 def grid_fields(grid: OccupancyGrid) -> dict[str, Any]:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -116,20 +115,14 @@ class _Detector:
         """The occupancy map (map_server's latched ``map``): detections in its occupied
         cells (shelves, walls) are dropped, as ``process --map`` drops them."""
         try:
-            grid = msgconv.grid_from_msg(msg)
+            grid = msgconv.grid_from_msg(msg, self.map_frame)
         except InvalidParameterError as err:
             self.counted.bad_message("map", err)
             rospy.logwarn_throttle(30.0, "%s: the map on %s is not used: %s", rospy.get_name(),
                                    rospy.resolve_name("map"), err)
             return
-        frame = grid.frame_id.lstrip("/")
-        if frame != self.map_frame:
-            rospy.logwarn_throttle(30.0, "%s: the map on %s is in frame %s, not %s: not used",
-                                   rospy.get_name(), rospy.resolve_name("map"), frame,
-                                   self.map_frame)
-            return
         with self.lock:
-            self.gp.map.grid = replace(grid, frame_id=frame)
+            self.gp.map.grid = grid
         info = f"{grid.width}x{grid.height} cells at {grid.resolution:g} m"
         if info != self.map_info:       # gmapping republishes every few seconds
             rospy.loginfo("%s: map %s (%s): detections in its occupied cells (and beyond "

@@ -25,7 +25,6 @@ import json
 import logging
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -174,16 +173,11 @@ class _Detector:
         """The occupancy map (Nav2 map_server's, transient local): detections in its
         occupied cells are dropped, as ``floorsight process --map`` drops them."""
         try:
-            grid = msgconv.grid_from_msg(msg)
+            self.grid = msgconv.grid_from_msg(msg, self.map_frame)
         except FloorsightError as err:
             self._warn("map", err)
             return
-        frame = grid.frame_id.lstrip("/")
-        if frame != self.map_frame:
-            self._warn("map", ConfigError(f"the map is in frame {frame}, not {self.map_frame}:"
-                                          " not used"))
-            return
-        self.grid = replace(grid, frame_id=frame)
+        grid = self.grid
         if self.gp is not None:
             self.gp.map.grid = self.grid
         info = f"{grid.width}x{grid.height}"
