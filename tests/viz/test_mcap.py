@@ -101,7 +101,8 @@ def test_behaviour_commands_write_mcap(capsys, tmp_path, argv):
     path = tmp_path / "run.mcap"
     code, out, err = run(capsys, *argv, "--out", str(tmp_path / "o"), "--mcap", str(path))
     assert code == 0, err
-    said = re.search(r"run\.mcap \((\d+) messages\)", out.replace("\n", ""))
+    # rich wraps long lines at a space (where the tmp path's length puts it): join them
+    said = re.search(r"run\.mcap \((\d+) messages\)", re.sub(r"\s+", " ", out))
     assert said, out
     schemas, counts, _decoded = read_back(path)
     # A behaviour has no detections or garbage map; an unused channel is not in the file.
