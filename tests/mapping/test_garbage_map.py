@@ -9,7 +9,7 @@ import pytest
 
 from floorsight.errors import ConfigError
 from floorsight.io.maps import load_garbage_map, save_garbage_map
-from floorsight.mapping.garbage_map import GarbageMap, MapParams
+from floorsight.mapping.garbage_map import MAX_SIGHTING_WEIGHT, GarbageMap, MapParams
 from floorsight.mapping.localise import Detection
 from floorsight.mapping.occupancy import OccupancyGrid
 
@@ -115,23 +115,27 @@ def rgb_det(x: float, y: float, stamp: int, view: tuple[float, float], sigma: fl
 
 
 def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.0,
-                       steps: int = 80, seed: int = 0) -> None:
-    """Drive 1.6 m towards an item at (x, 0.4), its sightings as noisy as ``sigma`` (an
-    RGB-only camera at a grazing angle); ``drift`` moves it per metre driven."""
+                       steps: int = 80, seed: int = 0, rate: float = 15.0) -> None:
+    """Drive 1.6 m towards an item at (x, 0.4) at 0.3 m/s, its sightings as noisy as
+    ``sigma`` (an RGB-only camera at a grazing angle) and ``rate`` of them a second (80 at
+    15 Hz); ``drift`` moves it per metre driven."""
     rng = np.random.default_rng(seed)
-    for k in range(steps):
-        robot_x = -1.0 + 0.02 * k
+    n = round(steps * rate / 15.0)
+    period = round(1e9 / rate)
+    for k in range(n):
+        robot_x = -1.0 + 0.02 * k * 15.0 / rate
         sx = x + drift * (robot_x + 1.0) + rng.normal(0, sigma / 2**0.5)
         sy = 0.4 + rng.normal(0, sigma / 2**0.5)
-        gm.update([rgb_det(sx, sy, k * 66_000_000, (robot_x, 0.0), sigma)], k * 66_000_000)
+        gm.update([rgb_det(sx, sy, k * period, (robot_x, 0.0), sigma)], k * period)
 
 
-def confirmed_runs(params: MapParams, x: float, drift: float, runs: int = 20) -> int:
+def confirmed_runs(params: MapParams, x: float, drift: float, runs: int = 20,
+                   rate: float = 15.0) -> int:
     """In how many of ``runs`` noisy drives (seeds 0..runs-1) the item was confirmed."""
     hits = 0
     for seed in range(runs):
         gm = GarbageMap(params)
-        drive_past_noisily(gm, x, sigma=0.06, drift=drift, seed=seed)
+        drive_past_noisily(gm, x, sigma=0.06, drift=drift, seed=seed, rate=rate)
         hits += len(gm.items()) > 0
     return hits
 
@@ -156,6 +160,35 @@ def test_noisy_sightings_that_drift_with_the_robot_are_not_confirmed():
     names.)"""
     assert confirmed_runs(MapParams(), 0.5, 0.6) == 0
     assert confirmed_runs(MapParams(), 0.5, 0.5) <= 3
+
+
+def test_the_cameras_rate_does_not_change_what_is_confirmed():
+    """The same 1.6 m drive filmed at 7.5, 15, 30 and 60 Hz: each sighting counts for the
+    time since the map's previous frame (in frames at ``frame_rate_hz``, 15 Hz), so a
+    ghost sliding 0.6 m per metre driven stays unconfirmed at every rate (measured: 2 of
+    20 drives at 7.5 Hz, none at the others) and a still item is confirmed at every rate.
+    Counted one per frame, as before, the 60 Hz stream's extra frames confirmed the ghost
+    in 8 of 20 drives (and the 0.5 m/m one in 15 of 20 rather than 8)."""
+    for rate in (7.5, 15.0, 30.0, 60.0):
+        assert confirmed_runs(MapParams(), 1.5, 0.0, rate=rate) >= 16, rate
+        assert confirmed_runs(MapParams(), 0.5, 0.6, rate=rate) <= 3, rate
+    per_frame = MapParams(frame_rate_hz=60.0)           # every 60 Hz frame counts one
+    assert confirmed_runs(per_frame, 0.5, 0.6, rate=60.0) >= 6
+    assert confirmed_runs(per_frame, 0.5, 0.5, rate=60.0) >= 12
+    assert confirmed_runs(MapParams(), 0.5, 0.5, rate=60.0) <= 9
+
+
+def test_a_gap_in_the_stream_counts_for_a_few_frames_only():
+    """A frame after a pause (a stalled detector, a paused bag) counts for at most
+    ``MAX_SIGHTING_WEIGHT`` frames, and time going back (a restarted source) for one."""
+    gm = GarbageMap()
+    gm.update([], 0)
+    gm.update([rgb_det(1.0, 0.4, 10_000_000_000, (0.0, 0.0), 0.05)], 10_000_000_000)
+    assert gm.items(confirmed_only=False)[0].history[-1][5] == MAX_SIGHTING_WEIGHT
+    gm.update([rgb_det(1.0, 0.4, 5_000_000_000, (0.1, 0.0), 0.05)], 5_000_000_000)
+    assert gm.items(confirmed_only=False)[0].history[-1][5] == 1.0
+    with pytest.raises(ValueError, match="frame_rate_hz"):
+        MapParams(frame_rate_hz=0.0)
 
 
 def test_many_noisy_sightings_over_a_short_drive_are_confirmed():

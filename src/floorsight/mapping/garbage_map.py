@@ -40,6 +40,11 @@ from floorsight.mapping.occupancy import OccupancyGrid
 log = logging.getLogger(__name__)
 
 
+MAX_SIGHTING_WEIGHT = 3.0
+"""The most one sighting counts for (in frames at ``MapParams.frame_rate_hz``): a gap in the
+stream (a paused bag, a stalled detector) is not taken for many frames' worth of views."""
+
+
 @dataclass(frozen=True)
 class MapParams:
     """How detections are fused (metres, seconds).
@@ -66,6 +71,13 @@ class MapParams:
             grazing angle (sigma 5-10 cm at 1.5-2 m) would otherwise never be confirmed,
             or be voted moving by their noise.
             Depth sightings keep the fixed limits (0 turns the allowance off).
+        frame_rate_hz: the camera rate the floor-plane counts are tuned to. A floor-plane
+            sighting counts for the time since the map's previous frame times this rate
+            (at most ``MAX_SIGHTING_WEIGHT``) in ``confirm_sightings`` and the lever arm:
+            frames at 30 Hz count half, a stream that drops every other frame double, so
+            the map confirms after the same drive whatever rate the camera (or a detector
+            falling behind) gives it. Frames at 15 Hz count one each; depth sightings,
+            far less noisy, count one each at any rate.
     """
 
     gate_m: float = 0.15
@@ -80,10 +92,11 @@ class MapParams:
     merge_m: float = 0.15
     max_history: int = 200
     noise_sigmas: float = 2.0
+    frame_rate_hz: float = 15.0
 
     def __post_init__(self) -> None:
         for name in ("gate_m", "min_travel_m", "max_spread_m", "max_drift_ratio",
-                     "window_travel_m", "max_window_drift", "stale_s"):
+                     "window_travel_m", "max_window_drift", "stale_s", "frame_rate_hz"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v}: must be a finite number > 0")
@@ -115,7 +128,8 @@ class GarbageItem:
     colour_bgr: tuple[float, float, float] = (0.0, 0.0, 0.0)
     size_m: tuple[float, float] | None = None
     height_m: float | None = None
-    history: list[tuple[float, float, float, float, float]] = field(default_factory=list)
+    history: list[tuple[float, float, float, float, float, float]] = \
+        field(default_factory=list)
 
     @property
     def kind(self) -> str:
@@ -147,12 +161,20 @@ class GarbageMap:
         self._next_id = 1
         self.rejected_occupied = 0
         self._said_frame = False
+        self._last_ns: int | None = None
+        self._weight = 1.0           # what this frame's sightings count for
 
     # -- fusion ------------------------------------------------------------------------
 
     def update(self, detections: list[Detection], stamp_ns: int) -> list[GarbageItem]:
         """Fuse one frame's detections; returns the items confirmed by this update."""
         p = self.params
+        # a frame counts for the time since the previous one, in frames at the tuned rate
+        # (1 for the first frame, and when time goes back: a restarted source)
+        dt = None if self._last_ns is None else stamp_ns - self._last_ns
+        self._weight = 1.0 if dt is None or dt < 0 else \
+            min(MAX_SIGHTING_WEIGHT, dt * 1e-9 * p.frame_rate_hz)
+        self._last_ns = stamp_ns
         dets = []
         for d in detections:
             # a grid is applied only to detections in its own frame (a bag placed in odom
@@ -228,7 +250,7 @@ class GarbageMap:
         # fixed limits it is tuned to
         sigma = 0.0 if d.confidence > 0.8 else \
             math.sqrt(max(0.0, float(d.cov[0, 0] + d.cov[1, 1])))
-        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma))
+        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma, self._weight))
         if len(t.history) > self.params.max_history:
             t.history.pop(0)
         self._check_motion(t)
@@ -259,18 +281,24 @@ class GarbageMap:
 
     def _confirmable(self, t: GarbageItem) -> bool:
         p = self.params
-        if t.sightings < p.confirm_sightings or t.moving:
+        if t.moving:
             return False
         h = np.array(t.history)
         pos, view = h[:, :2], h[:, 2:4]
+        # floor-plane sightings count for the time they stand for (frames at frame_rate_hz;
+        # half a frame's slack for a camera's jitter); depth ones keep one each
+        w = h[:, 5] if p.noise_sigmas > 0 and bool(np.any(h[:, 4] > 0)) else np.ones(len(h))
+        if float(w.sum()) + 0.5 < p.confirm_sightings:
+            return False
         travel = float(np.linalg.norm(view.max(axis=0) - view.min(axis=0)))
         noise = p.noise_sigmas * _rms(h[:, 4])
         # The drift (a least-squares slope on the viewpoints) has a standard error of the
-        # sightings' sigma over the viewpoints' lever arm, sqrt(sum |v - mean v|^2): the
+        # sightings' sigma over the viewpoints' lever arm, sqrt(sum w |v - mean v|^2): the
         # lever must be long enough for a drift at the limit ratio to show above the noise
-        # (many sightings over a short drive measure it as well as a few over a long one).
-        dv = view - view.mean(axis=0)
-        lever = math.sqrt(float(np.sum(dv * dv)))
+        # (many sightings over a short drive measure it as well as a few over a long one;
+        # each counts for the time it stands for, so the camera's rate does not matter).
+        dv = view - np.average(view, axis=0, weights=np.maximum(w, 1e-9))
+        lever = math.sqrt(float(np.sum(w[:, None] * dv * dv)))
         if travel < p.min_travel_m or lever < noise / p.max_drift_ratio:
             return False
         if _drift_ratio(pos, view) > p.max_drift_ratio:
