@@ -115,10 +115,13 @@ def rgb_det(x: float, y: float, stamp: int, view: tuple[float, float], sigma: fl
 
 
 def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.0,
-                       steps: int = 80, seed: int = 0, rate: float = 15.0) -> None:
+                       steps: int = 80, seed: int = 0, rate: float | None = None) -> None:
     """Drive 1.6 m towards an item at (x, 0.4) at 0.3 m/s, its sightings as noisy as
-    ``sigma`` (an RGB-only camera at a grazing angle) and ``rate`` of them a second (80 at
-    15 Hz); ``drift`` moves it per metre driven."""
+    ``sigma`` (an RGB-only camera at a grazing angle); ``drift`` moves it per metre driven.
+    With ``rate`` (Hz: 80 frames at 15) the map is told the camera's viewpoint and weighs
+    the sightings by its travel; without, every frame counts one."""
+    weigh = rate is not None
+    rate = 15.0 if rate is None else rate
     rng = np.random.default_rng(seed)
     n = round(steps * rate / 15.0)
     period = round(1e9 / rate)
@@ -126,11 +129,12 @@ def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.
         robot_x = -1.0 + 0.02 * k * 15.0 / rate
         sx = x + drift * (robot_x + 1.0) + rng.normal(0, sigma / 2**0.5)
         sy = 0.4 + rng.normal(0, sigma / 2**0.5)
-        gm.update([rgb_det(sx, sy, k * period, (robot_x, 0.0), sigma)], k * period)
+        gm.update([rgb_det(sx, sy, k * period, (robot_x, 0.0), sigma)], k * period,
+                  (robot_x, 0.0) if weigh else None)
 
 
 def confirmed_runs(params: MapParams, x: float, drift: float, runs: int = 20,
-                   rate: float = 15.0) -> int:
+                   rate: float | None = None) -> int:
     """In how many of ``runs`` noisy drives (seeds 0..runs-1) the item was confirmed."""
     hits = 0
     for seed in range(runs):
@@ -163,32 +167,39 @@ def test_noisy_sightings_that_drift_with_the_robot_are_not_confirmed():
 
 
 def test_the_cameras_rate_does_not_change_what_is_confirmed():
-    """The same 1.6 m drive filmed at 7.5, 15, 30 and 60 Hz: each sighting counts for the
-    time since the map's previous frame (in frames at ``frame_rate_hz``, 15 Hz), so a
-    ghost sliding 0.6 m per metre driven stays unconfirmed at every rate (measured: 2 of
-    20 drives at 7.5 Hz, none at the others) and a still item is confirmed at every rate.
-    Counted one per frame, as before, the 60 Hz stream's extra frames confirmed the ghost
-    in 8 of 20 drives (and the 0.5 m/m one in 15 of 20 rather than 8)."""
+    """The same 1.6 m drive at 0.3 m/s filmed at 7.5, 15, 30 and 60 Hz: each floor-plane
+    sighting counts for the camera's travel since the map's previous frame (in
+    ``sighting_spacing_m``), so a ghost sliding 0.6 m per metre driven is confirmed in at
+    most 4 of 20 drives at any rate (measured: 4, 0, 0, 1) and a still item in 18 or more.
+    Counted one per frame (the spacing set to the 60 Hz stream's own), the 60 Hz stream's
+    extra frames confirmed the ghost in 8 of 20 drives, and one sliding 0.5 m/m in 15
+    rather than 10."""
     for rate in (7.5, 15.0, 30.0, 60.0):
         assert confirmed_runs(MapParams(), 1.5, 0.0, rate=rate) >= 16, rate
-        assert confirmed_runs(MapParams(), 0.5, 0.6, rate=rate) <= 3, rate
-    per_frame = MapParams(frame_rate_hz=60.0)           # every 60 Hz frame counts one
+        assert confirmed_runs(MapParams(), 0.5, 0.6, rate=rate) <= 4, rate
+    per_frame = MapParams(sighting_spacing_m=0.02 / 4)   # every 60 Hz frame counts one
     assert confirmed_runs(per_frame, 0.5, 0.6, rate=60.0) >= 6
-    assert confirmed_runs(per_frame, 0.5, 0.5, rate=60.0) >= 12
-    assert confirmed_runs(MapParams(), 0.5, 0.5, rate=60.0) <= 9
+    assert confirmed_runs(per_frame, 0.5, 0.5, rate=60.0) >= 13
+    assert confirmed_runs(MapParams(), 0.5, 0.5, rate=60.0) <= 11
 
 
-def test_a_gap_in_the_stream_counts_for_a_few_frames_only():
-    """A frame after a pause (a stalled detector, a paused bag) counts for at most
-    ``MAX_SIGHTING_WEIGHT`` frames, and time going back (a restarted source) for one."""
+def test_a_sighting_counts_for_the_cameras_travel_since_the_previous_frame():
+    """A frame 1/60 m on counts one; frames of a robot standing still count nothing (they
+    repeat one view, and counted they would lengthen the lever arm as if seen from many
+    places); a jump (a gap in the stream) counts ``MAX_SIGHTING_WEIGHT`` at most; without
+    a viewpoint every frame counts one."""
     gm = GarbageMap()
-    gm.update([], 0)
-    gm.update([rgb_det(1.0, 0.4, 10_000_000_000, (0.0, 0.0), 0.05)], 10_000_000_000)
-    assert gm.items(confirmed_only=False)[0].history[-1][5] == MAX_SIGHTING_WEIGHT
-    gm.update([rgb_det(1.0, 0.4, 5_000_000_000, (0.1, 0.0), 0.05)], 5_000_000_000)
-    assert gm.items(confirmed_only=False)[0].history[-1][5] == 1.0
-    with pytest.raises(ValueError, match="frame_rate_hz"):
-        MapParams(frame_rate_hz=0.0)
+    views = [(0.0, 0.0), (1 / 60, 0.0), (1 / 60, 0.0), (1 / 60, 0.0), (0.5, 0.0)]
+    for k, v in enumerate(views):
+        gm.update([rgb_det(1.0, 0.4, k * 66_666_667, v, 0.05)], k * 66_666_667, v)
+    weights = [h[5] for h in gm.items(confirmed_only=False)[0].history]
+    assert weights == pytest.approx([1.0, 1.0, 0.0, 0.0, MAX_SIGHTING_WEIGHT])
+    gm = GarbageMap()
+    for k in range(3):
+        gm.update([rgb_det(1.0, 0.4, k, (0.1 * k, 0.0), 0.05)], k)
+    assert [h[5] for h in gm.items(confirmed_only=False)[0].history] == [1.0, 1.0, 1.0]
+    with pytest.raises(ValueError, match="sighting_spacing_m"):
+        MapParams(sighting_spacing_m=0.0)
 
 
 def test_many_noisy_sightings_over_a_short_drive_are_confirmed():

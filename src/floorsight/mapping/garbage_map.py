@@ -41,8 +41,9 @@ log = logging.getLogger(__name__)
 
 
 MAX_SIGHTING_WEIGHT = 3.0
-"""The most one sighting counts for (in frames at ``MapParams.frame_rate_hz``): a gap in the
-stream (a paused bag, a stalled detector) is not taken for many frames' worth of views."""
+"""The most one floor-plane sighting counts for (in ``MapParams.sighting_spacing_m`` of
+drive): a gap in the stream (a paused bag, a stalled detector) is not taken for many
+frames' worth of views."""
 
 
 @dataclass(frozen=True)
@@ -71,13 +72,16 @@ class MapParams:
             grazing angle (sigma 5-10 cm at 1.5-2 m) would otherwise never be confirmed,
             or be voted moving by their noise.
             Depth sightings keep the fixed limits (0 turns the allowance off).
-        frame_rate_hz: the camera rate the floor-plane counts are tuned to. A floor-plane
-            sighting counts for the time since the map's previous frame times this rate
-            (at most ``MAX_SIGHTING_WEIGHT``) in ``confirm_sightings`` and the lever arm:
-            frames at 30 Hz count half, a stream that drops every other frame double, so
-            the map confirms after the same drive whatever rate the camera (or a detector
-            falling behind) gives it. Frames at 15 Hz count one each; depth sightings,
-            far less noisy, count one each at any rate.
+        sighting_spacing_m: the drive one floor-plane sighting stands for in
+            ``confirm_sightings`` and the lever arm (1/60 m: 0.25 m/s at 15 Hz, what they
+            are tuned on). A sighting counts for the camera's travel since the map's
+            previous frame over this, at most ``MAX_SIGHTING_WEIGHT``: frames at 30 Hz
+            count half, a stream that drops every other frame double, frames of a robot
+            standing still nothing (they repeat one view; counted, they would lengthen
+            the lever arm as if seen from many places), so the map confirms after the same
+            drive whatever rate the camera (or a detector falling behind) gives it. Without
+            the viewpoint (``update`` called without it) every frame counts one; depth
+            sightings, far less noisy, count one each.
     """
 
     gate_m: float = 0.15
@@ -92,11 +96,11 @@ class MapParams:
     merge_m: float = 0.15
     max_history: int = 200
     noise_sigmas: float = 2.0
-    frame_rate_hz: float = 15.0
+    sighting_spacing_m: float = 1.0 / 60.0
 
     def __post_init__(self) -> None:
         for name in ("gate_m", "min_travel_m", "max_spread_m", "max_drift_ratio",
-                     "window_travel_m", "max_window_drift", "stale_s", "frame_rate_hz"):
+                     "window_travel_m", "max_window_drift", "stale_s", "sighting_spacing_m"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v}: must be a finite number > 0")
@@ -161,20 +165,33 @@ class GarbageMap:
         self._next_id = 1
         self.rejected_occupied = 0
         self._said_frame = False
-        self._last_ns: int | None = None
-        self._weight = 1.0           # what this frame's sightings count for
+        self._last_view: tuple[float, float] | None = None
+        self._weight = 1.0           # what this frame's floor-plane sightings count for
 
     # -- fusion ------------------------------------------------------------------------
 
-    def update(self, detections: list[Detection], stamp_ns: int) -> list[GarbageItem]:
-        """Fuse one frame's detections; returns the items confirmed by this update."""
+    def update(self, detections: list[Detection], stamp_ns: int,
+               viewpoint: tuple[float, float] | None = None) -> list[GarbageItem]:
+        """Fuse one frame's detections.
+
+        Args:
+            detections: the frame's sightings, in the map's frame.
+            stamp_ns: the frame's stamp.
+            viewpoint: the camera's (x, y) in the map's frame at this frame, given for
+                every frame (with detections or not): a floor-plane sighting then counts
+                for the camera's travel since the previous frame (``sighting_spacing_m``).
+
+        Returns:
+            The items confirmed by this update.
+        """
         p = self.params
-        # a frame counts for the time since the previous one, in frames at the tuned rate
-        # (1 for the first frame, and when time goes back: a restarted source)
-        dt = None if self._last_ns is None else stamp_ns - self._last_ns
-        self._weight = 1.0 if dt is None or dt < 0 else \
-            min(MAX_SIGHTING_WEIGHT, dt * 1e-9 * p.frame_rate_hz)
-        self._last_ns = stamp_ns
+        if viewpoint is None or self._last_view is None:
+            self._weight = 1.0
+        else:
+            moved = math.hypot(viewpoint[0] - self._last_view[0],
+                               viewpoint[1] - self._last_view[1])
+            self._weight = min(MAX_SIGHTING_WEIGHT, moved / p.sighting_spacing_m)
+        self._last_view = viewpoint
         dets = []
         for d in detections:
             # a grid is applied only to detections in its own frame (a bag placed in odom
@@ -285,8 +302,8 @@ class GarbageMap:
             return False
         h = np.array(t.history)
         pos, view = h[:, :2], h[:, 2:4]
-        # floor-plane sightings count for the time they stand for (frames at frame_rate_hz;
-        # half a frame's slack for a camera's jitter); depth ones keep one each
+        # floor-plane sightings count for the drive they stand for (sighting_spacing_m;
+        # half a sighting's slack for a camera's jitter); depth ones keep one each
         w = h[:, 5] if p.noise_sigmas > 0 and bool(np.any(h[:, 4] > 0)) else np.ones(len(h))
         if float(w.sum()) + 0.5 < p.confirm_sightings:
             return False
@@ -296,7 +313,7 @@ class GarbageMap:
         # sightings' sigma over the viewpoints' lever arm, sqrt(sum w |v - mean v|^2): the
         # lever must be long enough for a drift at the limit ratio to show above the noise
         # (many sightings over a short drive measure it as well as a few over a long one;
-        # each counts for the time it stands for, so the camera's rate does not matter).
+        # each counts for the drive it stands for, so the camera's rate does not matter).
         dv = view - np.average(view, axis=0, weights=np.maximum(w, 1e-9))
         lever = math.sqrt(float(np.sum(w[:, None] * dv * dv)))
         if travel < p.min_travel_m or lever < noise / p.max_drift_ratio:

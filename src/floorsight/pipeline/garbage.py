@@ -222,7 +222,8 @@ class GarbagePipeline:
         dets = localise(seg.candidates, f.camera_info, posed.T_base_cam, posed.T_map_base,
                         f.stamp_ns, f.depth if self.use_depth else None,
                         frame_id=posed.map_frame, params=self.params.floor)
-        confirmed = self.map.update(dets, f.stamp_ns)
+        cam = (posed.T_map_base @ posed.T_base_cam).t
+        confirmed = self.map.update(dets, f.stamp_ns, (float(cam[0]), float(cam[1])))
         return FrameResult(f.stamp_ns, seg, dets, confirmed)
 
     def _skip(self, reason: str, stamp_ns: int, err: Exception) -> None:
