@@ -170,10 +170,11 @@ def test_the_cameras_rate_does_not_change_what_is_confirmed():
     """The same 1.6 m drive at 0.3 m/s filmed at 7.5, 15, 30 and 60 Hz: each floor-plane
     sighting counts for the camera's travel since the map's previous frame (in
     ``sighting_spacing_m``), so a ghost sliding 0.6 m per metre driven is confirmed in at
-    most 4 of 20 drives at any rate (measured: 4, 0, 0, 1) and a still item in 18 or more.
-    Counted one per frame (the spacing set to the 60 Hz stream's own), the 60 Hz stream's
-    extra frames confirmed the ghost in 8 of 20 drives, and one sliding 0.5 m/m in 15
-    rather than 10."""
+    most 4 of 20 drives at any rate (measured: 4, 0, 0, 1) and a still item in most
+    (measured: 20, 18, 20, 20; asserted: 16 or more). Counted one per frame (the spacing
+    set to the 60 Hz stream's own), the 60 Hz stream's extra frames confirmed the ghost in
+    8 of 20 drives (asserted: 6 or more), and one sliding 0.5 m/m in 15 (asserted: 13 or
+    more) rather than 10 (asserted: 11 or fewer)."""
     for rate in (7.5, 15.0, 30.0, 60.0):
         assert confirmed_runs(MapParams(), 1.5, 0.0, rate=rate) >= 16, rate
         assert confirmed_runs(MapParams(), 0.5, 0.6, rate=rate) <= 4, rate
@@ -220,21 +221,25 @@ def test_many_noisy_sightings_over_a_short_drive_are_confirmed():
 
 
 def test_depth_sightings_keep_the_fixed_limits():
-    """The noise allowance is for floor-plane sightings only: sightings with depth
-    (confidence 0.9) give the same map whatever ``noise_sigmas`` is."""
-    def run(params: MapParams) -> list[tuple[float, float]]:
+    """The noise allowance and the travel weights are for floor-plane sightings only:
+    sightings with depth (confidence 0.9) give the same map whatever ``noise_sigmas`` is
+    and whether the map is told the viewpoints or not, a robot that stands still for a
+    while included."""
+    def run(params: MapParams, views: bool) -> list[tuple[float, float, bool, int]]:
         gm = GarbageMap(params)
         rng = np.random.default_rng(3)
-        for k in range(60):
-            robot_x = -1.0 + 0.02 * k
+        for k in range(80):
+            robot_x = -1.0 + 0.02 * (k if k < 20 else max(20, k - 20))  # still for 20
             sx, sy = 1.8 + rng.normal(0, 0.04), 0.4 + rng.normal(0, 0.04)
             d = Detection(k * 66_000_000, sx, sy, np.eye(2) * 0.03**2, (0, 0, 5, 5),
                           (2.0, 2.0), 25.0, (200.0, 200.0, 200.0), "paper", 0.9,
                           (robot_x, 0.0))
-            gm.update([d], k * 66_000_000)
-        return [(t.x, t.y) for t in gm.items(confirmed_only=False)]
-    assert run(MapParams()) == run(MapParams(noise_sigmas=0.0)) == \
-        run(MapParams(noise_sigmas=10.0))
+            gm.update([d], k * 66_000_000, (robot_x, 0.0) if views else None)
+        return [(t.x, t.y, t.confirmed, t.id) for t in gm.items(confirmed_only=False)]
+    plain = run(MapParams(), views=False)
+    assert any(confirmed for *_, confirmed, _ in plain)
+    assert plain == run(MapParams(), views=True) == run(MapParams(noise_sigmas=0.0), True) \
+        == run(MapParams(noise_sigmas=10.0), True)
 
 
 def test_noise_sigmas_is_checked():

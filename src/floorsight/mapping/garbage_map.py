@@ -3,7 +3,8 @@
 Each detection is gated to the nearest track (one detection per track per frame); a track
 keeps a running position estimate and its sightings. A track is *confirmed*, and only then
 given its id (1, 2, 3 … in order of confirmation, never reused), when it has been seen
-``confirm_sightings`` times from viewpoints at least ``min_travel_m`` apart while staying put:
+``confirm_sightings`` times (a floor-plane sighting counting for the camera's travel since
+the previous frame) from viewpoints at least ``min_travel_m`` apart while staying put:
 things that move across the floor as the robot moves (lamp reflections on a glossy floor
 drift at about 0.9 m per metre the robot drives) are voted 'moving', over a sliding window of
 sightings, and never confirmed. Noisy sightings (RGB only, at a grazing angle) are judged
@@ -53,9 +54,11 @@ class MapParams:
     Attributes:
         gate_m: a detection joins the nearest track within this distance.
         confirm_sightings, min_travel_m, max_spread_m, max_drift_ratio: a track is
-            confirmed after this many sightings from viewpoints at least ``min_travel_m``
-            apart, with their RMS distance from their mean at most ``max_spread_m`` and
-            moving less than ``max_drift_ratio`` per metre the viewpoint moved.
+            confirmed after this many sightings (floor-plane ones weighed as
+            ``sighting_spacing_m`` says, with half a sighting's slack) from viewpoints at
+            least ``min_travel_m`` apart, with their RMS distance from their mean at most
+            ``max_spread_m`` and moving less than ``max_drift_ratio`` per metre the
+            viewpoint moved.
         window, window_travel_m, max_window_drift: the moving vote: over the latest
             ``window`` sightings (viewpoints at least ``window_travel_m`` apart) the
             sightings moved more than ``max_window_drift`` per metre the robot moved.
@@ -65,8 +68,8 @@ class MapParams:
         noise_sigmas: for sightings placed on the floor plane (no depth: confidence
             <= 0.8) the spread and the moving vote allow for their own noise (their
             covariance): the spread may be this many times their RMS position sigma, the
-            viewpoints' lever arm (the root of the summed squared distances from their
-            mean, which the drift's standard error is the sigma over) must be long enough
+            viewpoints' lever arm (the root of the summed, weighted squared distances from
+            their mean, which the drift's standard error is the sigma over) must be long enough
             for a drift at ``max_drift_ratio`` to move them that much, and the vote's
             window reaches back until a drift at its ratio would. RGB-only positions at a
             grazing angle (sigma 5-10 cm at 1.5-2 m) would otherwise never be confirmed,
@@ -80,8 +83,9 @@ class MapParams:
             standing still nothing (they repeat one view; counted, they would lengthen
             the lever arm as if seen from many places), so the map confirms after the same
             drive whatever rate the camera (or a detector falling behind) gives it. Without
-            the viewpoint (``update`` called without it) every frame counts one; depth
-            sightings, far less noisy, count one each.
+            the viewpoint (``update`` called without it), and for the map's first frame,
+            a frame counts one; depth sightings, far less noisy, count one each (also in a
+            track that has floor-plane ones); ``noise_sigmas`` 0 turns the weights off.
     """
 
     gate_m: float = 0.15
@@ -111,6 +115,9 @@ class MapParams:
         for name in ("confirm_sightings", "window", "max_history"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} = {getattr(self, name)}: must be >= 1")
+        if self.confirm_sightings > self.max_history:
+            raise ValueError(f"confirm_sightings = {self.confirm_sightings}: must be <= "
+                             f"max_history ({self.max_history}), the sightings a track keeps")
 
 
 @dataclass
@@ -304,7 +311,7 @@ class GarbageMap:
         pos, view = h[:, :2], h[:, 2:4]
         # floor-plane sightings count for the drive they stand for (sighting_spacing_m;
         # half a sighting's slack for a camera's jitter); depth ones keep one each
-        w = h[:, 5] if p.noise_sigmas > 0 and bool(np.any(h[:, 4] > 0)) else np.ones(len(h))
+        w = np.where(h[:, 4] > 0, h[:, 5], 1.0) if p.noise_sigmas > 0 else np.ones(len(h))
         if float(w.sum()) + 0.5 < p.confirm_sightings:
             return False
         travel = float(np.linalg.norm(view.max(axis=0) - view.min(axis=0)))
@@ -313,8 +320,10 @@ class GarbageMap:
         # sightings' sigma over the viewpoints' lever arm, sqrt(sum w |v - mean v|^2): the
         # lever must be long enough for a drift at the limit ratio to show above the noise
         # (many sightings over a short drive measure it as well as a few over a long one;
-        # each counts for the drive it stands for, so the camera's rate does not matter).
-        dv = view - np.average(view, axis=0, weights=np.maximum(w, 1e-9))
+        # each counts for the drive it stands for, so the camera's rate does not matter;
+        # the slope and the spread below stay unweighted fits). The count check above
+        # keeps sum(w) >= 0.5.
+        dv = view - np.average(view, axis=0, weights=w)
         lever = math.sqrt(float(np.sum(w[:, None] * dv * dv)))
         if travel < p.min_travel_m or lever < noise / p.max_drift_ratio:
             return False
