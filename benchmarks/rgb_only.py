@@ -20,11 +20,12 @@ import argparse
 import dataclasses
 import pickle
 from pathlib import Path
+from types import SimpleNamespace
 
-import cv2
 import numpy as np
 
 from floorsight.eval.detection import evaluate
+from floorsight.io.msgconv import compressed_fields, compressed_to_bgr
 from floorsight.pipeline.garbage import GarbagePipeline, PosedFrame
 from floorsight.robots import robot_profile
 from floorsight.sim.patrol import aisle_waypoints, patrol_frames
@@ -61,10 +62,10 @@ def patrol(seed: int, profile: str, size: tuple[int, int], rate: float,
 
 
 def jpeg(posed: PosedFrame) -> PosedFrame:
-    """The frame through JPEG at quality 90."""
-    ok, buf = cv2.imencode(".jpg", posed.frame.bgr, [cv2.IMWRITE_JPEG_QUALITY, 90])
-    assert ok
-    frame = dataclasses.replace(posed.frame, bgr=cv2.imdecode(buf, cv2.IMREAD_COLOR))
+    """The frame through JPEG at quality 90, encoded as sim_bridge publishes it and decoded
+    as the detectors read it."""
+    msg = SimpleNamespace(**compressed_fields(posed.frame.bgr))
+    frame = dataclasses.replace(posed.frame, bgr=compressed_to_bgr(msg))
     return PosedFrame(frame, posed.T_map_base, posed.T_base_cam)
 
 

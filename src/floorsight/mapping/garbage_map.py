@@ -173,7 +173,6 @@ class GarbageMap:
         self.rejected_occupied = 0
         self._said_frame = False
         self._last_view: tuple[float, float] | None = None
-        self._weight = 1.0           # what this frame's floor-plane sightings count for
 
     # -- fusion ------------------------------------------------------------------------
 
@@ -192,12 +191,12 @@ class GarbageMap:
             The items confirmed by this update.
         """
         p = self.params
-        if viewpoint is None or self._last_view is None:
-            self._weight = 1.0
-        else:
+        # what this frame's floor-plane sightings count for
+        weight = 1.0
+        if viewpoint is not None and self._last_view is not None:
             moved = math.hypot(viewpoint[0] - self._last_view[0],
                                viewpoint[1] - self._last_view[1])
-            self._weight = min(MAX_SIGHTING_WEIGHT, moved / p.sighting_spacing_m)
+            weight = min(MAX_SIGHTING_WEIGHT, moved / p.sighting_spacing_m)
         self._last_view = viewpoint
         dets = []
         for d in detections:
@@ -226,11 +225,11 @@ class GarbageMap:
                 continue
             used_d.add(i)
             used_t.add(j)
-            self._absorb(self._tracks[j], dets[i])
+            self._absorb(self._tracks[j], dets[i], weight)
         seen = {self._tracks[j].key for j in used_t}
         for i, d in enumerate(dets):
             if i not in used_d:
-                t = self._new_track(d)
+                t = self._new_track(d, weight)
                 self._tracks.append(t)
                 seen.add(t.key)
         # a track not seen in this frame has the history it had: no new verdict
@@ -246,13 +245,13 @@ class GarbageMap:
         self._merge()
         return newly
 
-    def _new_track(self, d: Detection) -> GarbageItem:
+    def _new_track(self, d: Detection, weight: float) -> GarbageItem:
         t = GarbageItem(self._next_key, d.x, d.y, d.cov.copy(), d.stamp_ns, d.stamp_ns)
         self._next_key += 1
-        self._note(t, d)
+        self._note(t, d, weight)
         return t
 
-    def _absorb(self, t: GarbageItem, d: Detection) -> None:
+    def _absorb(self, t: GarbageItem, d: Detection, weight: float) -> None:
         # Inverse-covariance weighted fusion (a static Kalman update).
         info_t = _inv2(t.cov + np.eye(2) * 1e-9)
         info_d = _inv2(d.cov + np.eye(2) * 1e-9)
@@ -261,9 +260,9 @@ class GarbageMap:
         t.x, t.y, t.cov = float(mean[0]), float(mean[1]), cov
         t.sightings += 1
         t.last_ns = max(t.last_ns, d.stamp_ns)
-        self._note(t, d)
+        self._note(t, d, weight)
 
-    def _note(self, t: GarbageItem, d: Detection) -> None:
+    def _note(self, t: GarbageItem, d: Detection, weight: float) -> None:
         t.kinds[d.kind] += 1
         t.colour_bgr = d.colour_bgr
         if d.length_m is not None and d.width_m is not None:
@@ -274,7 +273,7 @@ class GarbageMap:
         # fixed limits it is tuned to
         sigma = 0.0 if d.confidence > 0.8 else \
             math.sqrt(max(0.0, float(d.cov[0, 0] + d.cov[1, 1])))
-        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma, self._weight))
+        t.history.append((d.x, d.y, d.viewpoint[0], d.viewpoint[1], sigma, weight))
         if len(t.history) > self.params.max_history:
             t.history.pop(0)
         self._check_motion(t)
