@@ -115,11 +115,13 @@ def rgb_det(x: float, y: float, stamp: int, view: tuple[float, float], sigma: fl
 
 
 def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.0,
-                       steps: int = 80, seed: int = 0, rate: float | None = None) -> None:
+                       steps: int = 80, seed: int = 0, rate: float | None = None,
+                       sway: float = 0.0) -> None:
     """Drive 1.6 m towards an item at (x, 0.4) at 0.3 m/s, its sightings as noisy as
     ``sigma`` (an RGB-only camera at a grazing angle); ``drift`` moves it per metre driven.
     With ``rate`` (Hz: 80 frames at 15) the map is told the camera's viewpoint and weighs
-    the sightings by its travel; without, every frame counts one."""
+    the sightings by its travel; without, every frame counts one. ``sway``: the path bows
+    that far sideways at its middle (a path not quite straight)."""
     weigh = rate is not None
     rate = 15.0 if rate is None else rate
     rng = np.random.default_rng(seed)
@@ -127,19 +129,22 @@ def drive_past_noisily(gm: GarbageMap, x: float, sigma: float, drift: float = 0.
     period = round(1e9 / rate)
     for k in range(n):
         robot_x = -1.0 + 0.02 * k * 15.0 / rate
+        s = (robot_x + 1.0) / 1.6
+        view = (robot_x, 4.0 * sway * s * (1.0 - s))
         sx = x + drift * (robot_x + 1.0) + rng.normal(0, sigma / 2**0.5)
         sy = 0.4 + rng.normal(0, sigma / 2**0.5)
-        gm.update([rgb_det(sx, sy, k * period, (robot_x, 0.0), sigma)], k * period,
-                  (robot_x, 0.0) if weigh else None)
+        gm.update([rgb_det(sx, sy, k * period, view, sigma)], k * period,
+                  view if weigh else None)
 
 
 def confirmed_runs(params: MapParams, x: float, drift: float, runs: int = 20,
-                   rate: float | None = None) -> int:
+                   rate: float | None = None, sway: float = 0.0) -> int:
     """In how many of ``runs`` noisy drives (seeds 0..runs-1) the item was confirmed."""
     hits = 0
     for seed in range(runs):
         gm = GarbageMap(params)
-        drive_past_noisily(gm, x, sigma=0.06, drift=drift, seed=seed, rate=rate)
+        drive_past_noisily(gm, x, sigma=0.06, drift=drift, seed=seed, rate=rate,
+                           sway=sway)
         hits += len(gm.items()) > 0
     return hits
 
@@ -164,6 +169,30 @@ def test_noisy_sightings_that_drift_with_the_robot_are_not_confirmed():
     names.)"""
     assert confirmed_runs(MapParams(), 0.5, 0.6) == 0
     assert confirmed_runs(MapParams(), 0.5, 0.5) <= 3
+
+
+def test_a_path_that_is_not_quite_straight_does_not_hide_a_still_item():
+    """A robot whose path bows 2 mm to 3 cm sideways over the 1.6 m drive (no path is
+    straight): the drift is fitted only along the directions the viewpoints really spread
+    in, so the noise is not divided by a millimetre's sideways lever. Fitted in 2-D, a
+    still item's slope across came out at metres per metre and no still item was
+    confirmed in any of the 20 drives, depth or not (the aisle patrol's Waffle Pi on a lane
+    0.4 m off the centre line, its path 5 cm off straight over 8 m, found 3 of 15 items
+    instead of 9). Measured now: 18 of 20, as on a straight path; ghosts sliding 0.6 m/m:
+    none."""
+    for sway in (0.002, -0.01, 0.03):
+        assert confirmed_runs(MapParams(), 1.5, 0.0, sway=sway) >= 16, sway
+        assert confirmed_runs(MapParams(), 1.5, 0.0, sway=sway, rate=15.0) >= 16, sway
+        assert confirmed_runs(MapParams(), 0.5, 0.6, sway=sway) == 0, sway
+    # depth sightings (fixed limits) too
+    rng = np.random.default_rng(1)
+    gm = GarbageMap()
+    for k in range(40):
+        s = k / 39
+        view = (-2.0 + 0.8 * s, 0.02 * s * (1 - s))
+        gm.update([det(0.5 + rng.normal(0, 0.01), 0.3 + rng.normal(0, 0.01),
+                       k * 66_000_000, view)], k * 66_000_000, view)
+    assert len(gm.items()) == 1
 
 
 def test_the_cameras_rate_does_not_change_what_is_confirmed():

@@ -447,14 +447,22 @@ def _rms(v: np.ndarray) -> float:
     return float(np.sqrt(np.mean(v * v)))
 
 
+# The drift is fitted only along the directions the viewpoints spread in by at least this
+# fraction of their main spread: a robot's path is never quite straight, and the slope across
+# a path that bows by millimetres is the sightings' noise over those millimetres.
+DRIFT_FIT_RCOND = 0.25
+
+
 def _drift_ratio(pos: np.ndarray, view: np.ndarray) -> float:
     """How far the sightings moved per metre the viewpoint moved (0 for a static item,
-    about 0.9 for a ceiling lamp's reflection on the floor)."""
+    about 0.9 for a ceiling lamp's reflection on the floor), measured along the directions
+    the viewpoints spread in (``DRIFT_FIT_RCOND``)."""
     dv = view - view.mean(axis=0)
     var = float(np.sum(dv * dv))
     if var < 1e-9:
         return 0.0
     dp = pos - pos.mean(axis=0)
-    # Least-squares slope of sighting position on viewpoint position (a 2x2 map).
-    A, *_ = np.linalg.lstsq(dv, dp, rcond=None)
+    # Least-squares slope of sighting position on viewpoint position (a 2x2 map), the
+    # viewpoints' minor direction left out when it spreads too little to measure a slope.
+    A, *_ = np.linalg.lstsq(dv, dp, rcond=DRIFT_FIT_RCOND)
     return float(np.linalg.norm(A, 2))
