@@ -13,12 +13,17 @@ Target (issue 11): recall and mean error within 10 % of the RGB-D targets (recal
 error <= 5.5 cm) in the aisle world.
 
 Run: MUJOCO_GL=egl .venv/bin/python benchmarks/ros_rgb_only.py [--seeds 0,1,2]
-     [--size 640x480] [--rtf 0.5]
+     [--size 640x480] [--rtf 0.5] [--route camera|centre]
+
+``--route camera`` (the default) drives the patrol planned for the Pi camera's floor reach
+(two lanes, ``floorsight.sim.patrol.aisle_waypoints`` with ``floor_reach``: about 180 s a
+seed at half real time); ``--route centre`` the single lane down the middle (about 90 s).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -32,6 +37,7 @@ import numpy as np
 
 from floorsight.eval.detection import DetectionMetrics as Score
 from floorsight.eval.detection import evaluate
+from floorsight.mapping.coverage import floor_reach
 from floorsight.robots import robot_profile
 from floorsight.ros1 import ensure_rospy
 from floorsight.sim.patrol import aisle_waypoints
@@ -46,12 +52,16 @@ TOPICS = ["/camera/rgb/image_raw/compressed", "/camera/rgb/camera_info", "/tf", 
           "/map"]
 
 
-def one_seed(seed: int, size: str, rtf: float, folder: Path) -> dict[str, object]:
+def one_seed(seed: int, size: str, rtf: float, folder: Path, route: str = "camera"
+             ) -> dict[str, object]:
     """Record and map one aisle patrol through ROS; the two maps' scores."""
     w, h = (int(v) for v in size.split("x"))
     world = load_world("supermarket_aisle")
-    truth = [o for o in build_scene(world, robot_profile("waffle_pi", (w, h)), seed).objects
-             if o.category == "garbage"]
+    prof = robot_profile("waffle_pi", (w, h))
+    truth = [o for o in build_scene(world, prof, seed).objects if o.category == "garbage"]
+    reach = floor_reach(prof.camera.info(), prof.camera.T_base_optical()) \
+        if route == "camera" else None
+    waypoints = aisle_waypoints(world, reach=reach)
     true_xy = np.array([o.position[:2] for o in truth])
     (folder / "truth.json").write_text(json.dumps(
         {"world": world.name, "objects": [o.to_dict() for o in truth]}))
@@ -74,7 +84,7 @@ def one_seed(seed: int, size: str, rtf: float, folder: Path) -> dict[str, object
                    f"_garbage_seed:={seed}", f"_real_time_factor:={rtf}")
         detector = procs.node("garbage_detector", "_transport:=compressed")
         recorder = procs.start("rosbag", "rosbag", "record", "-O", str(bag), *TOPICS)
-        live, frames_live = drive_and_listen(world, rtf)
+        live, frames_live = drive_and_listen(waypoints, rtf)
         time.sleep(3.0 / max(rtf, 0.1))          # the detector's queue, the recorder's buffer
         procs.stop(recorder)
         wait_for(bag.exists, 60, "rosbag to finish the bag")
@@ -96,7 +106,8 @@ def one_seed(seed: int, size: str, rtf: float, folder: Path) -> dict[str, object
             "wall_s": wall}
 
 
-def drive_and_listen(world, rtf: float) -> tuple[np.ndarray, int]:  # type: ignore[no-untyped-def]
+def drive_and_listen(waypoints: list[tuple[float, float]], rtf: float
+                     ) -> tuple[np.ndarray, int]:
     """Drive the aisle route on /cmd_vel from map -> base_footprint; the detector's last
     PoseArray and the frames it reports."""
     import rospy
@@ -126,8 +137,9 @@ def drive_and_listen(world, rtf: float) -> tuple[np.ndarray, int]:  # type: igno
 
     wait_for(lambda: any(n.startswith("/record") for n in listeners()) and
              "/garbage_detector" in listeners(), 120, "recorder and detector")
-    follower = WaypointFollower(aisle_waypoints(world), speed=0.25)
-    deadline = time.monotonic() + 120.0 / max(rtf, 0.05)
+    follower = WaypointFollower(waypoints, speed=0.25)
+    length = sum(math.dist(a, b) for a, b in itertools.pairwise(waypoints))
+    deadline = time.monotonic() + (length / 0.25 + 60.0) / max(rtf, 0.05)
     while not follower.done and time.monotonic() < deadline:
         t = buf.lookup_transform("map", "base_footprint", rospy.Time(0)).transform
         q = t.rotation
@@ -151,6 +163,9 @@ def main() -> None:
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--rtf", type=float, default=0.5, help="simulated seconds per wall second")
+    ap.add_argument("--route", choices=("camera", "centre"), default="camera",
+                    help="the patrol planned for the camera's floor reach (two lanes for the "
+                    "Waffle Pi), or down the middle")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--keep", help="with --child: keep the bag and logs in this folder")
     args = ap.parse_args()
@@ -159,17 +174,18 @@ def main() -> None:
         # one seed per process: rospy joins one master, once
         if args.keep:
             Path(args.keep).mkdir(parents=True, exist_ok=True)
-            r = one_seed(int(args.seeds), args.size, args.rtf, Path(args.keep))
+            r = one_seed(int(args.seeds), args.size, args.rtf, Path(args.keep), args.route)
         else:
             with tempfile.TemporaryDirectory(prefix="ros_rgb_only_") as tmp:
-                r = one_seed(int(args.seeds), args.size, args.rtf, Path(tmp))
+                r = one_seed(int(args.seeds), args.size, args.rtf, Path(tmp), args.route)
         print(json.dumps({k: (v.to_dict() if isinstance(v, Score) else v)
                           for k, v in r.items()}, default=float))
         return
     rows = []
     for seed in (int(s) for s in args.seeds.split(",")):
         proc = subprocess.run([sys.executable, __file__, "--child", "--seeds", str(seed),
-                               "--size", args.size, "--rtf", str(args.rtf)],
+                               "--size", args.size, "--rtf", str(args.rtf),
+                               "--route", args.route],
                               capture_output=True, text=True, check=False)
         if proc.returncode != 0:
             sys.exit(f"seed {seed} failed:\n{proc.stderr[-3000:]}")

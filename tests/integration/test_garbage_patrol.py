@@ -12,7 +12,7 @@ from floorsight.geometry.transform import Transform
 from floorsight.pipeline import GarbagePipeline, PosedFrame
 from floorsight.robots import robot_profile
 from floorsight.runs.garbage import run_garbage
-from floorsight.sim.patrol import PatrolResult, aisle_waypoints, patrol_frames, run_patrol
+from floorsight.sim.patrol import PatrolResult, camera_waypoints, patrol_frames, run_patrol
 from floorsight.sim.simulator import Simulator
 from floorsight.sim.world_map import occupancy_from_world
 from floorsight.types import Frame
@@ -51,7 +51,7 @@ def rgb_only_patrol(profile: str, size: tuple[int, int], seed: int):
                    garbage_seed=seed) as sim:
         grid = occupancy_from_world(sim.world)
         gp = GarbagePipeline("floor", grid=grid, use_depth=False)
-        frames = patrol_frames(sim, aisle_waypoints(sim.world), 0.25, 15.0, 120.0, True)
+        frames = patrol_frames(sim, camera_waypoints(sim), 0.25, 15.0, 120.0, True)
         run = run_garbage(frames, {"floor": gp})
         truth = PatrolResult(sim.world, run, sim.scene.objects, grid).garbage_truth()
     return evaluate(gp.positions(), truth), run.frames
@@ -70,14 +70,15 @@ def test_rgb_only_floor_pipeline_is_within_10_percent_of_the_rgbd_targets():
     assert m.duplicates == 0, m
 
 
-def test_the_waffle_pi_rgb_only_patrol_holds_its_measured_level():
-    """The Waffle Pi (level camera 10 cm up, 640x480, no depth) on seed 0: recall 0.73,
-    precision 0.73, 2.6 cm measured (session 4; 0.53 / 0.73 / 1.9 cm before). Not issue
-    11's bar (recall 0.81): a guard that the RGB-only map and measurement keep what they
-    reached, with one item of slack."""
-    m, _ = rgb_only_patrol("waffle_pi", (640, 480), 0)
-    assert m.recall >= 0.66, m
-    assert m.precision >= 0.66, m
+def test_the_waffle_pi_rgb_only_patrol_reaches_the_bar_on_its_cameras_route():
+    """Issue 11's bar for the Waffle Pi (level camera 10 cm up, 640x480, no depth), seed 0:
+    recall >= 0.81 and mean error <= 5.5 cm on the patrol planned for its camera (two
+    lanes; measured 0.93, 2.5 cm; precision 0.48, guarded at 0.40). Down the middle it
+    found 0.73 (docs/garbage.md)."""
+    m, frames = rgb_only_patrol("waffle_pi", (640, 480), 0)
+    assert frames > 1000                         # two lanes
+    assert m.recall >= 0.81, m
+    assert m.precision >= 0.40, m
     assert m.mean_error_m is not None and m.mean_error_m <= 0.055, m
 
 

@@ -299,7 +299,7 @@ def record(
 
     from floorsight.control.waypoints import WaypointFollower
     from floorsight.io.bags import FORMATS, SimBagWriter
-    from floorsight.sim.patrol import aisle_waypoints
+    from floorsight.sim.patrol import camera_waypoints
     from floorsight.sim.simulator import Simulator
     from floorsight.sim.world import load_world
     from floorsight.sim.world_map import occupancy_from_world
@@ -312,7 +312,7 @@ def record(
     out_file(out)
     sim = Simulator(load_world(world), robot_profile(profile, parse_size(size)), seed=seed,
                     garbage_seed=seed)
-    follower = None if cmd is not None else WaypointFollower(aisle_waypoints(sim.world))
+    follower = None if cmd is not None else WaypointFollower(camera_waypoints(sim))
     v_w = _parse_cmd(cmd) if cmd is not None else (0.0, 0.0)
     n = max(1, math.ceil(seconds * rate))
     with sim, SimBagWriter(out, fmt, sim.camera_info, sim.T_base_camera,

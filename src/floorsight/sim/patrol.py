@@ -2,10 +2,16 @@
 simulator is a source of posed frames (pose and mount looked up in a transform tree, as
 for a bag or a live robot) for the one garbage pipeline.
 
+The default patrol is planned for the robot's camera (:mod:`floorsight.mapping.coverage`):
+as many lanes down the aisle as put every point of the litter strip within the camera's
+floor reach 1 m ahead: one down the middle for the D435 mount, two for the Waffle Pi.
+
 Example:
     >>> wp = aisle_waypoints(load_world("supermarket_aisle"))
     >>> wp[0][0] < wp[-1][0]
     True
+    >>> [y for _, y in aisle_waypoints(load_world("supermarket_aisle"), reach=0.6)]
+    [-0.375, -0.375, 0.375, 0.375]
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ import numpy as np
 
 from floorsight.control.waypoints import WaypointFollower
 from floorsight.geometry.frames import TransformTree
+from floorsight.mapping.coverage import coverage_lanes, floor_reach, lane_waypoints
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline.garbage import FrameResult, PosedFrame
 from floorsight.pipeline.params import GarbageParams
@@ -45,11 +52,32 @@ class PatrolResult:
                          if o.category == "garbage"]).reshape(-1, 2)
 
 
-def aisle_waypoints(world: World, margin: float = 0.6) -> list[tuple[float, float]]:
-    """Waypoints down the middle of the aisle, from the spawn to the far end."""
+def litter_strip(world: World) -> tuple[float, float]:
+    """The band of the aisle's width (y_min, y_max) that litter lies in: the scatter region's,
+    else the listed items', else the centre line."""
+    if world.scatter_garbage is not None:
+        (_, y0), (_, y1) = world.scatter_garbage.region
+        return float(min(y0, y1)), float(max(y0, y1))
+    ys = [g.position[1] for g in world.garbage]
+    return (float(min(ys)), float(max(ys))) if ys else (0.0, 0.0)
+
+
+def aisle_waypoints(world: World, margin: float = 0.6, reach: float | None = None
+                    ) -> list[tuple[float, float]]:
+    """Waypoints down the aisle, from the spawn to the far end: down the middle, or, with
+    ``reach`` (the camera's :func:`~floorsight.mapping.coverage.floor_reach`), back and
+    forth in as many lanes as put every point of the litter strip within reach of one."""
     half = world.floor.size[0] / 2
-    x0 = world.spawn.x
-    return [(x0 + 0.5, 0.0), (half - margin, 0.0)]
+    x0, x1 = world.spawn.x + 0.5, half - margin
+    if reach is None:
+        return [(x0, 0.0), (x1, 0.0)]
+    return lane_waypoints(x0, x1, coverage_lanes(*litter_strip(world), reach))
+
+
+def camera_waypoints(sim: Simulator, margin: float = 0.6) -> list[tuple[float, float]]:
+    """The aisle patrol planned for the simulated robot's camera (its floor reach 1 m
+    ahead, :func:`aisle_waypoints`)."""
+    return aisle_waypoints(sim.world, margin, floor_reach(sim.camera_info, sim.T_base_camera))
 
 
 def patrol_frames(sim: Simulator, route: Sequence[tuple[float, float]], speed: float = 0.25,
@@ -120,8 +148,8 @@ def run_patrol(
         world: the world (or its name); seed: litter placement and noise.
         pipelines: the pipelines to run on the same frames (the first is the main one).
         robot: the robot profile (default: the low D435 of a cleaning robot, 848x480).
-        rate, max_seconds, waypoints, speed, use_true_pose, on_step: see
-            :func:`patrol_frames`.
+        waypoints: the route (default: :func:`camera_waypoints`, planned for the camera).
+        rate, max_seconds, speed, use_true_pose, on_step: see :func:`patrol_frames`.
         sample_every: keep every n-th frame's results for pictures.
         params: the pipelines' thresholds.
         on_result: called with each frame and its results (see :func:`run_garbage`).
@@ -135,7 +163,7 @@ def run_patrol(
     prof = robot if robot is not None else robot_profile("d435_floor", (848, 480))
     with Simulator(w, prof, seed=seed, garbage_seed=seed) as sim:
         grid = occupancy_from_world(sim.world)
-        route = list(waypoints) if waypoints is not None else aisle_waypoints(sim.world)
+        route = list(waypoints) if waypoints is not None else camera_waypoints(sim)
         watcher = RunWatcher(sim, view)
 
         def each_step(step: SimStep) -> None:
