@@ -47,7 +47,8 @@ def test_the_reach_follows_the_lens_distortion():
 
 def test_a_camera_that_does_not_see_the_floor_ahead_is_an_error():
     cam = CameraInfo.from_fov(640, 480, math.radians(62.2))
-    with pytest.raises(InvalidParameterError, match="does not see the floor 1 m ahead"):
+    with pytest.raises(InvalidParameterError,
+                       match="floor 1 m ahead of it: it sees no floor straight ahead"):
         floor_reach(cam, mount_from_height_pitch(0.1, 0.0, yaw=math.pi / 2))
     with pytest.raises(InvalidParameterError, match="close_range_m"):
         floor_reach(cam, mount_from_height_pitch(0.1, 0.0), 0.0)

@@ -21,6 +21,7 @@ from floorsight.cli import (
     evaluate,
     filter,
     info,
+    lanes,
     morph,
     process,
     ros,
@@ -61,6 +62,7 @@ app.command("demo")(demo.demo)
 app.command("detect-garbage")(detect.detect_garbage)
 app.command("process")(process.process)
 app.command("evaluate")(evaluate.evaluate)
+app.command("patrol-lanes")(lanes.patrol_lanes)
 app.command("ros", context_settings={"allow_extra_args": True,
                                      "ignore_unknown_options": True,
                                      "help_option_names": []})(ros.ros)

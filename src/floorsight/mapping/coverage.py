@@ -66,22 +66,41 @@ def floor_reach(cam: CameraInfo, T_base_cam: Transform,
     side = np.linspace(0.0, 5.0, 5001)
     reach = math.inf
     for sign in (1.0, -1.0):
-        base = np.stack([np.full_like(side, x), sign * side, np.zeros_like(side)], axis=1)
-        uv = project(cam, T_base_cam.inverse().apply(base))
-        inside = np.isfinite(uv).all(axis=1) & (uv[:, 0] >= 0) & (uv[:, 0] <= cam.width - 1) \
-            & (uv[:, 1] >= 0) & (uv[:, 1] <= cam.height - 1)
+        inside = _in_view(cam, T_base_cam, np.full_like(side, x), sign * side)
         if not inside[0]:
+            ahead = np.linspace(0.0, 20.0, 2001)
+            seen = np.flatnonzero(_in_view(cam, T_base_cam, T_base_cam.t[0] + ahead,
+                                           np.zeros_like(ahead)))
+            where = (f"it sees the floor straight ahead from {ahead[seen[0]]:.2f} m to "
+                     f"{ahead[seen[-1]]:.2f} m" if len(seen) else
+                     "it sees no floor straight ahead within 20 m")
             raise InvalidParameterError(
-                f"the camera does not see the floor {close_range_m:g} m ahead of it "
-                "(its mount or field of view points elsewhere)")
+                f"the camera does not see the floor {close_range_m:g} m ahead of it: {where} "
+                "(choose a close range there, or check the mount)")
         out = np.flatnonzero(~inside)
         reach = min(reach, float(side[out[0] - 1]) if len(out) else float(side[-1]))
     return reach
 
 
+def _in_view(cam: CameraInfo, T_base_cam: Transform, x: np.ndarray, y: np.ndarray
+             ) -> np.ndarray:
+    """Whether the floor points (x, y, 0) of the base frame fall inside the image."""
+    base = np.stack([x, y, np.zeros_like(x)], axis=1)
+    uv = project(cam, T_base_cam.inverse().apply(base))
+    return np.isfinite(uv).all(axis=1) & (uv[:, 0] >= 0) & (uv[:, 0] <= cam.width - 1) \
+        & (uv[:, 1] >= 0) & (uv[:, 1] <= cam.height - 1)
+
+
 def coverage_lanes(y_min: float, y_max: float, reach: float) -> list[float]:
     """Lane offsets across the strip ``[y_min, y_max]``: as few lanes as put every point of
     it within ``reach`` of one, centred in equal bands.
+
+    Args:
+        y_min, y_max: the strip's sides, in metres across the patrol's direction.
+        reach: the camera's floor reach (:func:`floor_reach`), in metres.
+
+    Returns:
+        The lanes' offsets in increasing order (one lane in the middle when it suffices).
 
     Raises:
         InvalidParameterError: an empty strip or a reach that is not positive.
@@ -99,7 +118,15 @@ def coverage_lanes(y_min: float, y_max: float, reach: float) -> list[float]:
 def lane_waypoints(x_start: float, x_end: float, lanes: Sequence[float]
                    ) -> list[tuple[float, float]]:
     """A back-and-forth patrol: down the first lane from ``x_start`` to ``x_end``, back
-    along the next, and so on (two waypoints a lane)."""
+    along the next, and so on.
+
+    Args:
+        x_start, x_end: where the lanes start and end, along the patrol's direction (m).
+        lanes: the lanes' offsets across it (:func:`coverage_lanes`), in driving order.
+
+    Returns:
+        Two waypoints (x, y) a lane.
+    """
     route: list[tuple[float, float]] = []
     for i, y in enumerate(lanes):
         a, b = (x_start, x_end) if i % 2 == 0 else (x_end, x_start)

@@ -64,9 +64,18 @@ def litter_strip(world: World) -> tuple[float, float]:
 
 def aisle_waypoints(world: World, margin: float = 0.6, reach: float | None = None
                     ) -> list[tuple[float, float]]:
-    """Waypoints down the aisle, from the spawn to the far end: down the middle, or, with
-    ``reach`` (the camera's :func:`~floorsight.mapping.coverage.floor_reach`), back and
-    forth in as many lanes as put every point of the litter strip within reach of one."""
+    """Waypoints down the aisle, from the spawn to the far end.
+
+    Args:
+        world: the aisle world (its floor, spawn and litter strip).
+        margin: how far short of the far end the patrol stops (m).
+        reach: the camera's :func:`~floorsight.mapping.coverage.floor_reach`; None drives
+            down the middle.
+
+    Returns:
+        The waypoints: down the middle, or back and forth in as many lanes as put every
+        point of the litter strip within ``reach`` of one.
+    """
     half = world.floor.size[0] / 2
     x0, x1 = world.spawn.x + 0.5, half - margin
     if reach is None:
