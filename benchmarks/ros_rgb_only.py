@@ -16,7 +16,7 @@ Run: MUJOCO_GL=egl .venv/bin/python benchmarks/ros_rgb_only.py [--seeds 0,1,2]
      [--size 640x480] [--rtf 0.5] [--route camera|centre]
 
 ``--route camera`` (the default) drives the patrol planned for the Pi camera's floor reach
-(two lanes, ``floorsight.sim.patrol.aisle_waypoints`` with ``floor_reach``: about 180 s a
+(two lanes, ``floorsight.sim.patrol.aisle_waypoints`` with ``floor_reach``: about 175 s a
 seed at half real time); ``--route centre`` the single lane down the middle (about 90 s).
 """
 

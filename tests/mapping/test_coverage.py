@@ -43,6 +43,11 @@ def test_the_reach_follows_the_lens_distortion():
     barrel = CameraInfo(640, 480, cam.K, D=np.array([-0.3, 0.08, 0.0, 0.0, 0.0]))
     mount = mount_from_height_pitch(0.1, 0.0)
     assert floor_reach(barrel, mount) > floor_reach(cam, mount) + 0.05
+    # k1 = -0.45 folds: the distorted radius peaks at 1 / sqrt(3 * 0.45) = 0.86 (inside the
+    # image) and falls beyond, so points far outside the view project back into the image;
+    # the reach stops at the fold (measured 0.838 m at 1 m), not at 1.7 m
+    folded = CameraInfo(640, 480, cam.K, D=np.array([-0.45, 0.0, 0.0, 0.0, 0.0]))
+    assert 0.80 <= floor_reach(folded, mount) <= 0.87
 
 
 def test_a_camera_that_does_not_see_the_floor_ahead_is_an_error():
@@ -79,15 +84,17 @@ def test_lane_waypoints_go_back_and_forth():
 def test_the_aisle_patrol_is_planned_for_the_camera():
     """The shipped cameras on the aisle (litter within 0.75 m of the centre line): the D435
     mount reaches 0.99 m to each side 1 m ahead and drives down the middle; the Waffle Pi
-    reaches 0.60 m and drives two lanes; the Waffle, whose camera sits 3 cm right of the
+    reaches 0.60 m and drives two lanes; the Waffle, whose camera sits 4.7 cm right of the
     centre line, reaches 0.748 m on its short side, 2 mm too little for one lane."""
     world = load_world("supermarket_aisle")
     assert litter_strip(world) == (-0.75, 0.75)
-    lanes = {}
+    lanes, reach = {}, {}
     for name in ("d435_floor", "waffle_pi", "waffle"):
         cam = robot_profile(name).camera
-        reach = floor_reach(cam.info(), cam.T_base_optical())
-        lanes[name] = sorted({y for _, y in aisle_waypoints(world, reach=reach)})
+        reach[name] = floor_reach(cam.info(), cam.T_base_optical())
+        lanes[name] = sorted({y for _, y in aisle_waypoints(world, reach=reach[name])})
+    assert reach == pytest.approx({"d435_floor": 0.989, "waffle_pi": 0.602, "waffle": 0.748},
+                                  abs=0.001)
     assert lanes["d435_floor"] == [0.0]
     assert lanes["waffle_pi"] == pytest.approx([-0.375, 0.375])
     assert len(lanes["waffle"]) == 2

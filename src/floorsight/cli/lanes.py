@@ -1,6 +1,7 @@
-"""``floorsight patrol-lanes (--robot R | --camera-info C | --hfov DEG --size WxH) [--mount M]
---strip Y0,Y1 [--from X0 --to X1]``: the lanes a robot must drive down a strip of floor for
-its camera to see every point of it from close by (:mod:`floorsight.mapping.coverage`).
+"""``floorsight patrol-lanes (--robot R [--size WxH] | --camera-info C | --hfov DEG [--size WxH])
+[--mount M] --strip Y0,Y1 [--close-range M] [--from X0 --to X1] [--json]``: the lanes a robot
+must drive down a strip of floor for its camera to see every point of it from close by
+(:mod:`floorsight.mapping.coverage`).
 
 Example:
     floorsight patrol-lanes --robot waffle_pi --strip -0.75,0.75 --from -4.3 --to 4.9
@@ -13,6 +14,7 @@ from pathlib import Path
 
 import typer
 
+from floorsight.checks import finite
 from floorsight.cli.common import console, print_json
 from floorsight.cli.detect import ROBOTS, parse_hfov, parse_mount
 from floorsight.errors import InvalidParameterError
@@ -45,7 +47,8 @@ def patrol_lanes(
         "rtabmap/OpenCV calibration with local_transform gives the mount too)."),
     hfov: float | None = typer.Option(None, help="Horizontal field of view (degrees) of "
                                       "an ideal camera of --size."),
-    size: str = typer.Option("640x480", help="Image size WxH with --hfov."),
+    size: str | None = typer.Option(None, help="Image size WxH: of the --hfov camera "
+                                    "(default 640x480), or the --robot's at another size."),
     mount: str | None = typer.Option(
         None, help="Camera mount: HEIGHT,PITCH[,ROLL] or x,y,z,roll,pitch,yaw (m, degrees; "
         "positive pitch looks down)."),
@@ -73,25 +76,41 @@ def patrol_lanes(
             "give one camera: --robot, --camera-info or --hfov" +
             (f" (got {', '.join(given)})" if given else ""))
     y0, y1 = parse_pair("--strip", strip)
+    close_range = finite("--close-range", close_range, lo=0, lo_open=True, hi=100.0)
     if (x_from is None) != (x_to is None):
         raise InvalidParameterError("--from and --to go together")
+    if x_from is not None and x_to is not None:
+        x_from, x_to = finite("--from", x_from, -1e4, 1e4), finite("--to", x_to, -1e4, 1e4)
+        if x_from == x_to:
+            raise InvalidParameterError(f"--from and --to are both {x_from:g}: the lanes "
+                                        "need a length")
+    if size is not None and camera_info is not None:
+        raise InvalidParameterError("--size goes with --robot or --hfov (--camera-info "
+                                    "gives its own size)")
+    try:
+        wh = parse_size(size) if size is not None else None
+    except InvalidParameterError as err:
+        raise InvalidParameterError(f"--size: {err}") from None
     T = parse_mount(mount) if mount is not None else None
     if robot is not None:
         if robot not in ROBOTS:
             raise InvalidParameterError(f"--robot {robot!r}: allowed {', '.join(ROBOTS)}")
-        prof = robot_profile(robot).camera
+        prof = robot_profile(robot, wh).camera
         cam = prof.info()
         T = T if T is not None else prof.T_base_optical()
     elif camera_info is not None:
         cam = load_camera_info(camera_info)
         T = T if T is not None else load_local_transform(camera_info)
     else:
-        w, h = parse_size(size)
+        w, h = wh if wh is not None else (640, 480)
         cam = CameraInfo.from_fov(w, h, parse_hfov(hfov or 0.0))
     if T is None:
         raise InvalidParameterError("--mount is needed (the camera's height and pitch decide "
                                     "what floor it sees)")
-    reach = floor_reach(cam, T, close_range)
+    try:
+        reach = floor_reach(cam, T, close_range)
+    except InvalidParameterError as err:
+        raise InvalidParameterError(f"--close-range {close_range:g}: {err}") from None
     lanes = coverage_lanes(min(y0, y1), max(y0, y1), reach)
     route = lane_waypoints(x_from, x_to, lanes) if x_from is not None and x_to is not None \
         else []

@@ -3,7 +3,7 @@ strip of floor for its camera to see every point of it from close by.
 
 A camera sees a floor point to its side only until the point leaves the image's edge: a
 low, level camera (a Waffle Pi's, 10 cm up, 62° wide) loses an item 0.7 m to the side
-1.2 m before it reaches it, and from that far on the floor plane one image row spans several
+1.1 m before it reaches it, and from that far on the floor plane one image row spans several
 centimetres of floor (there is no depth to help). :func:`floor_reach` is half the width of
 the floor the camera sees at ``close_range_m`` ahead of it; :func:`coverage_lanes` spaces
 lanes so that every point of the strip lies within that reach of one lane, and
@@ -31,7 +31,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from floorsight.errors import InvalidParameterError
-from floorsight.geometry.camera import project
+from floorsight.geometry.camera import normalised, project
 from floorsight.geometry.transform import Transform
 from floorsight.types import CameraInfo
 
@@ -39,14 +39,19 @@ from floorsight.types import CameraInfo
 # there for a camera 10 cm up (the Waffle Pi's), the floor-plane range sigma the garbage
 # map's RGB-only rules confirm items with comfortably.
 CLOSE_RANGE_M = 1.0
+# The reach is searched to this far to each side (1 mm steps).
+MAX_REACH_M = 20.0
 
 
 def floor_reach(cam: CameraInfo, T_base_cam: Transform,
                 close_range_m: float = CLOSE_RANGE_M) -> float:
     """Half the width of the floor the camera sees ``close_range_m`` ahead of it.
 
-    Measured across the base's forward axis from the base's centre line, on both sides
-    (the smaller of the two: a camera mounted off centre reaches less far on one side).
+    Measured across the base's forward axis from the base's centre line, on both sides:
+    the smaller of the two (a camera mounted off centre reaches less far on one side, and
+    on the way back that side is the other; planning with the smaller side never leaves a
+    gap, though it may ask for a lane more than an offset lane would need). At most
+    ``MAX_REACH_M``.
 
     Args:
         cam: the camera model (its image size and distortion bound the view).
@@ -54,7 +59,7 @@ def floor_reach(cam: CameraInfo, T_base_cam: Transform,
         close_range_m: how far ahead of the camera, along the floor, in metres (> 0).
 
     Returns:
-        The reach in metres (0 when only the floor straight ahead is in view).
+        The reach in metres (0 when only the floor straight ahead is in view), to 1 mm.
 
     Raises:
         InvalidParameterError: a range that is not positive, or a camera that does not see
@@ -63,7 +68,7 @@ def floor_reach(cam: CameraInfo, T_base_cam: Transform,
     if not (math.isfinite(close_range_m) and close_range_m > 0):
         raise InvalidParameterError(f"close_range_m = {close_range_m}: must be > 0")
     x = float(T_base_cam.t[0]) + close_range_m
-    side = np.linspace(0.0, 5.0, 5001)
+    side = np.linspace(0.0, MAX_REACH_M, round(MAX_REACH_M * 1000) + 1)
     reach = math.inf
     for sign in (1.0, -1.0):
         inside = _in_view(cam, T_base_cam, np.full_like(side, x), sign * side)
@@ -79,16 +84,25 @@ def floor_reach(cam: CameraInfo, T_base_cam: Transform,
                 "(choose a close range there, or check the mount)")
         out = np.flatnonzero(~inside)
         reach = min(reach, float(side[out[0] - 1]) if len(out) else float(side[-1]))
-    return reach
+    return round(reach, 3)
 
 
 def _in_view(cam: CameraInfo, T_base_cam: Transform, x: np.ndarray, y: np.ndarray
              ) -> np.ndarray:
-    """Whether the floor points (x, y, 0) of the base frame fall inside the image."""
-    base = np.stack([x, y, np.zeros_like(x)], axis=1)
-    uv = project(cam, T_base_cam.inverse().apply(base))
-    return np.isfinite(uv).all(axis=1) & (uv[:, 0] >= 0) & (uv[:, 0] <= cam.width - 1) \
+    """Whether the floor points (x, y, 0) of the base frame fall inside the image (and, for
+    a distorted camera, are where its model maps them: a lens polynomial folds points far
+    outside the view back into the image, and undistorting such a pixel finds another ray)."""
+    p = T_base_cam.inverse().apply(np.stack([x, y, np.zeros_like(x)], axis=1))
+    uv = project(cam, p)
+    inside = np.isfinite(uv).all(axis=1) & (uv[:, 0] >= 0) & (uv[:, 0] <= cam.width - 1) \
         & (uv[:, 1] >= 0) & (uv[:, 1] <= cam.height - 1)
+    if cam.distorted and inside.any():
+        xn, yn = normalised(cam, uv[inside, 0], uv[inside, 1])
+        q = p[inside]
+        ex, ey = q[:, 0] / q[:, 2], q[:, 1] / q[:, 2]
+        back = np.hypot(xn - ex, yn - ey) <= 1e-3 * (1.0 + np.hypot(ex, ey))
+        inside[np.flatnonzero(inside)[~back]] = False
+    return inside
 
 
 def coverage_lanes(y_min: float, y_max: float, reach: float) -> list[float]:

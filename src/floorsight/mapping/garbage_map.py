@@ -449,7 +449,9 @@ def _rms(v: np.ndarray) -> float:
 
 # The drift is fitted only along the directions the viewpoints spread in by at least this
 # fraction of their main spread: a robot's path is never quite straight, and the slope across
-# a path that bows by millimetres is the sightings' noise over those millimetres.
+# a path that bows by millimetres is the sightings' noise over those millimetres. A
+# reflection or a ghost at the wrong height moves a fixed fraction of the viewpoint's motion
+# in every direction, so the main direction alone shows it (for the moving vote too).
 DRIFT_FIT_RCOND = 0.25
 
 

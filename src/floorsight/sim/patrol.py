@@ -53,13 +53,12 @@ class PatrolResult:
 
 
 def litter_strip(world: World) -> tuple[float, float]:
-    """The band of the aisle's width (y_min, y_max) that litter lies in: the scatter region's,
-    else the listed items', else the centre line."""
+    """The band of the aisle's width (y_min, y_max) that litter lies in: the scatter region's
+    and the listed items' together, the centre line when there are neither."""
+    ys = [float(g.position[1]) for g in world.garbage]
     if world.scatter_garbage is not None:
-        (_, y0), (_, y1) = world.scatter_garbage.region
-        return float(min(y0, y1)), float(max(y0, y1))
-    ys = [g.position[1] for g in world.garbage]
-    return (float(min(ys)), float(max(ys))) if ys else (0.0, 0.0)
+        ys += [float(c[1]) for c in world.scatter_garbage.region]
+    return (min(ys), max(ys)) if ys else (0.0, 0.0)
 
 
 def aisle_waypoints(world: World, margin: float = 0.6, reach: float | None = None
