@@ -18,7 +18,7 @@ def parse_pair(text: str, what: str) -> tuple[float, float]:
     try:
         a, b = (float(p) for p in text.split(","))
     except ValueError as err:
-        raise InvalidParameterError(f"{what} {text!r}: expected two numbers A,B") from err
+        raise InvalidParameterError(f"{what} {text!r}: two numbers A,B expected") from err
     return a, b
 
 

@@ -17,23 +17,20 @@ import typer
 from floorsight.checks import finite
 from floorsight.cli.common import console, print_json
 from floorsight.cli.detect import ROBOTS, parse_hfov, parse_mount
+from floorsight.cli.edges import parse_pair
 from floorsight.errors import InvalidParameterError
 
 
-def parse_pair(name: str, text: str) -> tuple[float, float]:
-    """``A,B`` as two finite numbers, else an error naming the option.
+def parse_strip(text: str) -> tuple[float, float]:
+    """``--strip Y0,Y1`` as two finite numbers (:func:`~floorsight.cli.edges.parse_pair`).
 
     Example:
-        >>> parse_pair("--strip", "-0.75,0.75")
+        >>> parse_strip("-0.75,0.75")
         (-0.75, 0.75)
     """
-    parts = text.split(",")
-    try:
-        a, b = (float(p) for p in parts)
-    except ValueError:
-        raise InvalidParameterError(f"{name} {text!r}: two numbers A,B (metres)") from None
+    a, b = parse_pair(text, "--strip")
     if not (math.isfinite(a) and math.isfinite(b)):
-        raise InvalidParameterError(f"{name} {text!r}: not finite numbers")
+        raise InvalidParameterError(f"--strip {text!r}: not finite numbers")
     return a, b
 
 
@@ -75,7 +72,7 @@ def patrol_lanes(
         raise InvalidParameterError(
             "give one camera: --robot, --camera-info or --hfov" +
             (f" (got {', '.join(given)})" if given else ""))
-    y0, y1 = parse_pair("--strip", strip)
+    y0, y1 = parse_strip(strip)
     close_range = finite("--close-range", close_range, lo=0, lo_open=True, hi=100.0)
     if (x_from is None) != (x_to is None):
         raise InvalidParameterError("--from and --to go together")
