@@ -42,6 +42,8 @@ def test_evaluate_prints_both_pipelines_and_writes_json_and_contact_sheets(capsy
     assert set(m) == {"floor", "thesis"} and m["floor"]["images"] == 4
     assert f"{m['floor']['recall']:.2f}" in floor_row
     assert f"{m['thesis']['false_per_image']:.2f}" in thesis_row
+    assert "R@IoU.5" in text and f"{m['floor']['recall_iou50']:.2f}" in floor_row
+    assert m["floor"]["recall_iou50"] <= m["floor"]["recall"]      # the stricter rule
     per = {Path(r["image"]).stem: r for r in data["images"]}
     assert set(per) == set(SOME)
     assert per["custom13"]["floor"]["labels_found"] == [True]       # a near standing can

@@ -1,12 +1,13 @@
-"""The labelled-image scoring rule: a label is found by a detection centroid inside its box
-grown 1.4x about its centre; every detection finding no label is false."""
+"""The labelled-image scoring rules: a label is found by a detection centroid inside its box
+grown 1.4x about its centre, every detection finding no label is false; and the stricter one
+to one match by box overlap (intersection over union at least 0.5)."""
 
 from __future__ import annotations
 
 import pytest
 
 from floorsight.errors import InvalidParameterError
-from floorsight.eval.labelled import LabelBox, score_image, summarise
+from floorsight.eval.labelled import LabelBox, box_iou, score_boxes, score_image, summarise
 
 BOX = LabelBox(100, 50, 20, 10)     # grown 1.4x: x 86..114, y 43..57
 
@@ -51,3 +52,34 @@ def test_grow_must_be_positive():
     for bad in (0.0, -1.0, float("nan"), float("inf")):
         with pytest.raises(InvalidParameterError, match="grow"):
             score_image([BOX], [(1, 1)], grow=bad)
+
+
+def test_box_overlap_is_intersection_over_union():
+    assert box_iou((0, 0, 10, 10), (0, 0, 10, 10)) == 1.0
+    assert box_iou((0, 0, 10, 10), (20, 0, 10, 10)) == 0.0
+    assert box_iou((0, 0, 10, 10), (0, 0, 10, 5)) == 0.5
+    assert box_iou((0, 0, 0, 0), (0, 0, 0, 0)) == 0.0
+
+
+def test_by_overlap_a_thing_found_as_two_boxes_counts_once_and_a_half_box_misses():
+    truth = [BOX]                                  # x 90..110, y 45..55
+    halves = [(90, 45, 20, 5), (90, 50, 20, 5)]    # upper and lower half: IoU 0.5 each
+    s = score_boxes(truth, halves)
+    assert s.found == [True] and s.hits == [True, False]
+    assert score_image(truth, [(100, 47.5), (100, 52.5)]).hits == [True, True]  # centroids
+    small = score_boxes(truth, [(90, 50, 20, 4)])  # the lower 40 %: found by its centroid
+    assert small.found == [False] and small.false_detections == 1
+    assert score_image(truth, [(100, 52)]).found == [True]
+
+
+def test_by_overlap_each_label_takes_its_best_box():
+    a, b = LabelBox(50, 50, 20, 20), LabelBox(62, 50, 20, 20)
+    s = score_boxes([a, b], [(52, 40, 20, 20), (41, 40, 20, 20)])
+    assert s.found == [True, True] and s.hits == [True, True]
+    assert summarise([s]).precision == 1.0
+
+
+def test_min_iou_must_be_in_range():
+    for bad in (0.0, 1.5, float("nan")):
+        with pytest.raises(InvalidParameterError, match="min_iou"):
+            score_boxes([BOX], [], min_iou=bad)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from floorsight.errors import InvalidImageError, InvalidParameterError
-from floorsight.eval.labelled import LabelBox, score_image, summarise
+from floorsight.eval.labelled import LabelBox, box_iou, score_boxes, score_image, summarise
 from floorsight.io.images import read_image
 from floorsight.io.labels import read_yolo
 from floorsight.vision.floor_region import (
@@ -20,6 +20,8 @@ from floorsight.vision.floor_region import (
     litter_candidates,
     litter_cues,
     litter_on_floor,
+    upright_top,
+    vertical_edge_mask,
 )
 from floorsight.vision.garbage import segment
 
@@ -79,6 +81,47 @@ def test_a_can_on_the_floor_and_a_can_against_the_baseboard_are_found():
     assert len(found) == 2, found
     assert LabelBox(156, 181, 12, 22).contains(*found[1])
     assert LabelBox(67, 106, 14, 22).contains(*found[0])
+
+
+def test_a_tall_can_against_the_wall_gets_its_whole_box_from_its_sides():
+    img = corridor()
+    can(img, 60, 70, w=14, h=50)        # rows 70-120: its foot on the floor, the rest up
+    truth = (60, 70, 15, 51)            # the wall and the baseboard behind it
+    whole = litter_on_floor(img)
+    foot = litter_on_floor(img, params=FloorRegionParams(upright_reach=0))
+    assert len(whole) == len(foot) == 1
+    assert foot[0].blob.bbox[1] > 90    # found from its foot: the box starts at the baseboard
+    assert abs(whole[0].blob.bbox[1] - 70) <= 3, whole[0].blob.bbox
+    assert box_iou(whole[0].blob.bbox, truth) > box_iou(foot[0].blob.bbox, truth)
+    assert whole[0].blob.cy < foot[0].blob.cy           # its centroid moves up with it
+
+
+def test_the_sides_are_followed_only_while_both_go_on():
+    v = np.zeros((60, 40), np.uint8)
+    v[10:50, 10] = v[10:50, 20] = 1
+    assert upright_top(v, (10, 44, 11, 6), reach=9) == 10
+    v[30:33, 20] = 0                    # a three-row gap in one side: still one thing
+    assert upright_top(v, (10, 44, 11, 6), reach=9) == 10
+    v[26:33, 20] = 0                    # seven rows: the right side ends at row 33
+    assert upright_top(v, (10, 44, 11, 6), reach=9) == 33
+    assert upright_top(v, (10, 44, 30, 6), reach=9) == 44    # no side at column 39
+    img = corridor()
+    cv2.line(img, (0, 100), (319, 60), (60, 60, 60), 2)        # a slanting line: not a side
+    assert vertical_edge_mask(img)[30:50].sum() == 0
+
+
+def test_a_can_split_in_two_by_its_print_is_one_thing():
+    img = corridor()
+    can(img, 150, 140, w=16, h=70)
+    img[172:186, 150:167] = FLOOR       # a band of floor colour across its middle
+    r = floor_region(img)
+    only_join = FloorRegionParams(upright_reach=0)
+    whole, mask, _ = litter_candidates(img, r, litter_cues(img, r), only_join)
+    assert len(whole) == 1, [c.blob.bbox for c in whole]
+    assert cv2.connectedComponents(mask)[0] - 1 == 2        # found as two parts
+    _, y, _, h = whole[0].blob.bbox
+    assert y <= 142 and y + h >= 208
+    assert whole[0].blob.area == int((mask > 0).sum())
 
 
 def test_things_on_the_wall_are_not_on_the_floor():
@@ -149,18 +192,23 @@ def dev() -> list[tuple[str, np.ndarray, list[LabelBox]]]:
     return data
 
 
-def run_set(data, transform=lambda img, labs: (img, labs)):
+def run_set(data, transform=lambda img, labs: (img, labs), by_box=False):
     scores = []
     for _, img, labs in data:
         img, labs = transform(img, labs)
         seg = segment("floor", img)
-        scores.append(score_image(labs, [(c.blob.cx, c.blob.cy) for c in seg.candidates]))
+        if by_box:
+            scores.append(score_boxes(labs, [c.blob.bbox for c in seg.candidates]))
+        else:
+            scores.append(score_image(labs, [(c.blob.cx, c.blob.cy) for c in seg.candidates]))
     return summarise(scores)
 
 
 def test_dev_set_photo_alone_recall_and_false_detections(dev):
     m = run_set(dev)
     assert m.recall >= 0.85 and m.false_per_image <= 0.5, m
+    boxes = run_set(dev, by_box=True)               # 0.80 / 0.77; 0.57 / 0.50 from feet
+    assert boxes.recall >= 0.7 and boxes.precision >= 0.65, boxes
     thesis = summarise([score_image(labs, [(b.cx, b.cy) for b in segment("thesis", img).blobs])
                         for _, img, labs in dev])
     assert thesis.false_per_image > 5 * max(m.false_per_image, 0.1)   # what it fixes
@@ -185,3 +233,4 @@ def _darker(img, labs):
 def test_dev_set_holds_on_flipped_rescaled_and_darker_photos(dev, transform):
     m = run_set(dev, transform)
     assert m.recall >= 0.85 and m.false_per_image <= 0.5, m
+    assert run_set(dev, transform, by_box=True).recall >= 0.7

@@ -4,7 +4,8 @@ Runs garbage detection on every image (a photo alone: no depth, no camera model)
 detections against labelled boxes with the centroid rule of
 :mod:`floorsight.eval.labelled` (a label is found when a detection's centroid lies in its box
 grown 1.4x), prints recall, precision and false detections per image for the chosen pipeline
-and, beside it, the other one, and writes ``evaluation.json`` and contact sheets.
+and, beside it, the other one, with recall and precision by box overlap (one to one,
+intersection over union at least 0.5), and writes ``evaluation.json`` and contact sheets.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def evaluate(
     image, for the chosen pipeline and the other beside it; contact sheets of every image."""
     from floorsight.cli.common import console, out_dir, print_json
     from floorsight.errors import InvalidParameterError, LabelError
-    from floorsight.eval.labelled import LabelBox, score_image, summarise
+    from floorsight.eval.labelled import LabelBox, score_boxes, score_image, summarise
     from floorsight.io.images import read_image, write_image
     from floorsight.io.labels import read_coco, read_yolo
     from floorsight.io.results import write_json
@@ -79,6 +80,7 @@ def evaluate(
         raise LabelError(f"--labels {labels}: YOLO labels are a folder of NAME.txt files")
     order = [pipeline] + [p for p in PIPELINES if p != pipeline]
     scores: dict[str, list[Any]] = {p: [] for p in order}
+    box_scores: dict[str, list[Any]] = {p: [] for p in order}
     sheets: dict[str, list[SheetImage]] = {p: [] for p in order}
     records = []
     unlabelled = []
@@ -101,6 +103,7 @@ def evaluate(
             s = score_image(truth, cents)
             scores[p].append(s)
             boxes = [tuple(float(v) for v in c.blob.bbox) for c in seg.candidates]
+            box_scores[p].append(score_boxes(truth, boxes))
             rec[p] = {"detections": [{"bbox": list(b), "centroid": list(c), "cue": d.cue,
                                       "found_label": hit}
                                      for b, c, d, hit in zip(boxes, cents, seg.candidates,
@@ -110,6 +113,9 @@ def evaluate(
                                         boxes, s.hits))  # type: ignore[arg-type]
         records.append(rec)
     metrics = {p: summarise(scores[p]).to_dict() for p in order}
+    for p in order:
+        by_box = summarise(box_scores[p])
+        metrics[p].update(recall_iou50=by_box.recall, precision_iou50=by_box.precision)
     folder = out_dir(out)
     sheet_paths = {}
     for p in order:
@@ -121,7 +127,8 @@ def evaluate(
         sheet_paths[p] = str(folder / name)
     result = {"pipeline": pipeline, "label_format": fmt, "labels": str(labels),
               "rule": "a label is found when a detection's centroid lies in its box grown "
-                      "1.4x about its centre; a detection finding no label is false",
+                      "1.4x about its centre; a detection finding no label is false; "
+                      "*_iou50: one to one, box intersection over union at least 0.5",
               "metrics": metrics, "contact_sheets": sheet_paths,
               "unlabelled_images": unlabelled, "images": records}
     write_json(folder / "evaluation.json", result)
@@ -140,10 +147,12 @@ def evaluate(
                   + (f"; {len(unlabelled)} without a label file (no litter)"
                      if unlabelled else ""))
     console.print(f"{'pipeline':<10} {'recall':>7} {'precision':>9} {'false/image':>11} "
-                  f"{'detections':>10}")
+                  f"{'detections':>10} {'R@IoU.5':>8} {'P@IoU.5':>8}", soft_wrap=True)
     for p in order:
         m = metrics[p]
         mark = "" if p == pipeline else "  (for comparison)"
         console.print(f"{p:<10} {m['recall']:>7.2f} {m['precision']:>9.2f} "
-                      f"{m['false_per_image']:>11.2f} {m['detections']:>10}{mark}")
+                      f"{m['false_per_image']:>11.2f} {m['detections']:>10} "
+                      f"{m['recall_iou50']:>8.2f} {m['precision_iou50']:>8.2f}{mark}",
+                      soft_wrap=True)
     console.print(f"evaluation.json, report.html and contact sheets in {folder}/")

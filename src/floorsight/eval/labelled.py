@@ -6,6 +6,11 @@ no label is a *false detection*. Recall is found labels over all labels, precisi
 detections that found a label over all detections; false detections per image is their count
 over the number of images. A detection inside two grown boxes finds both.
 
+:func:`score_boxes` is the stricter rule of object-detection benchmarks (PASCAL VOC): each
+label is matched to at most one detection box and each box to at most one label, greedily by
+overlap (intersection over union), and a match needs at least ``min_iou`` (0.5). It tells
+whether the detected box covers the thing, and it counts a thing found as two boxes once.
+
 Example:
     >>> truth = [LabelBox(100, 100, 20, 40)]             # centre (100, 100), 20 x 40 px
     >>> score_image(truth, [(113.0, 100.0), (300.0, 50.0)]).found   # 113 < 100 + 1.4*20/2
@@ -16,6 +21,9 @@ Example:
     >>> m = summarise([s, score_image(truth, [])])
     >>> m.recall, m.precision, m.false_per_image
     (0.5, 0.5, 0.5)
+    >>> both = score_boxes(truth, [(90, 80, 20, 20), (90, 100, 20, 20)])   # two halves
+    >>> both.found, both.hits                      # each half overlaps 0.5: one match
+    ([True], [True, False])
 """
 
 from __future__ import annotations
@@ -141,3 +149,47 @@ def summarise(scores: Sequence[ImageScore]) -> LabelledMetrics:
         detections=sum(len(s.hits) for s in scores),
         false_detections=sum(s.false_detections for s in scores),
     )
+
+
+def box_iou(a: Sequence[float], b: Sequence[float]) -> float:
+    """Intersection over union of two ``(x, y, w, h)`` boxes (0 for boxes without area).
+
+    Example:
+        >>> box_iou((0, 0, 10, 10), (5, 0, 10, 10))
+        0.3333333333333333
+    """
+    ix = min(a[0] + a[2], b[0] + b[2]) - max(a[0], b[0])
+    iy = min(a[1] + a[3], b[1] + b[3]) - max(a[1], b[1])
+    inter = max(0.0, ix) * max(0.0, iy)
+    union = a[2] * a[3] + b[2] * b[3] - inter
+    return float(inter / union) if union > 0 else 0.0
+
+
+def score_boxes(labels: Sequence[LabelBox], boxes: Sequence[Sequence[float]],
+                min_iou: float = 0.5) -> ImageScore:
+    """Score one image's detection boxes against its labels, one to one by overlap (see
+    the module doc).
+
+    Args:
+        labels: the image's labelled boxes (pixels).
+        boxes: the detections' ``(x, y, w, h)`` boxes in pixels.
+        min_iou: the least intersection over union of a match.
+
+    Returns:
+        Which labels were matched and which boxes matched a label.
+
+    Raises:
+        InvalidParameterError: ``min_iou`` not in (0, 1].
+    """
+    if not 0 < min_iou <= 1:
+        raise InvalidParameterError(f"min_iou {min_iou!r}: must be in (0, 1]")
+    pairs = sorted(((box_iou(lab.xywh, b), j, i) for j, lab in enumerate(labels)
+                    for i, b in enumerate(boxes)), key=lambda t: (-t[0], t[1], t[2]))
+    found = [False] * len(labels)
+    hits = [False] * len(boxes)
+    for overlap, j, i in pairs:
+        if overlap < min_iou:
+            break
+        if not found[j] and not hits[i]:
+            found[j] = hits[i] = True
+    return ImageScore(found, hits)

@@ -67,6 +67,9 @@ class FloorRegionParams:
         floor_share: a candidate lies on the floor when floor makes up this share of the
             band around its bottom edge (or the floor extent holds its bottom row).
         min_floor_frac: below this much floor in the picture there is no floor to search.
+        upright_reach: an upright item (a can, a bottle) standing against a wall is found
+            by its foot on the floor; its sides, vertical edges, are followed up to this
+            many times its found height to give its whole box (0: not followed).
     """
 
     work_width: int = 256
@@ -85,6 +88,7 @@ class FloorRegionParams:
     min_edge_frac: float = 0.35
     min_floor_frac: float = 0.05
     floor_share: float = 0.25
+    upright_reach: float = 3.0
 
     def __post_init__(self) -> None:
         for name in ("chroma_tol", "lightness_tol", "edge_tol", "close_frac", "contrast",
@@ -96,6 +100,9 @@ class FloorRegionParams:
         if not 0 < self.seed_rows < 1:
             raise InvalidParameterError(f"FloorRegionParams.seed_rows = {self.seed_rows!r}: "
                                         "must be between 0 and 1")
+        if not (np.isfinite(self.upright_reach) and self.upright_reach >= 0):
+            raise InvalidParameterError(f"FloorRegionParams.upright_reach = "
+                                        f"{self.upright_reach!r}: must be >= 0")
         if self.work_width < 16:
             raise InvalidParameterError(f"FloorRegionParams.work_width = {self.work_width}: "
                                         "at least 16")
@@ -272,15 +279,72 @@ def litter_cues(bgr: np.ndarray, region: FloorRegion,
     return out
 
 
+def _gradient(bgr: np.ndarray, params: FloorRegionParams
+              ) -> tuple[np.ndarray, np.ndarray, float]:
+    """(gradient magnitude per pixel, x gradient, work scale), at work size."""
+    small, scale = _work_image(bgr, params.work_width)
+    grey = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)[..., 0].astype(np.float32)
+    gx = cv2.Sobel(grey, cv2.CV_32F, 1, 0, ksize=3) / 4.0
+    gy = cv2.Sobel(grey, cv2.CV_32F, 0, 1, ksize=3) / 4.0
+    return np.hypot(gx, gy), gx, scale
+
+
 def edge_mask(bgr: np.ndarray, params: FloorRegionParams = FloorRegionParams()) -> np.ndarray:
     """0/1 mask (full size) of strong edges: grey gradient above ``edge_tol`` at work size."""
     H, W = bgr.shape[:2]
-    small, scale = _work_image(bgr, params.work_width)
-    grey = cv2.cvtColor(small, cv2.COLOR_BGR2Lab)[..., 0].astype(np.float32)
-    g = np.hypot(cv2.Sobel(grey, cv2.CV_32F, 1, 0, ksize=3),
-                 cv2.Sobel(grey, cv2.CV_32F, 0, 1, ksize=3)) / 4.0
+    g, _, scale = _gradient(bgr, params)
     m = (g > params.edge_tol).astype(np.uint8)
     return cv2.resize(m, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 else m
+
+
+def vertical_edge_mask(bgr: np.ndarray, params: FloorRegionParams = FloorRegionParams()
+                       ) -> np.ndarray:
+    """0/1 mask at work size of strong edges within about 27 degrees of vertical (the x
+    gradient at least twice the y gradient): the sides of upright things, not the
+    baseboard's lines."""
+    g, gx, _ = _gradient(bgr, params)
+    return ((g > params.edge_tol) & (np.abs(gx) * np.sqrt(1.25) >= g)).astype(np.uint8)
+
+
+def upright_top(vertical: np.ndarray, box: tuple[int, int, int, int], reach: float,
+                max_gap: int = 3) -> int:
+    """The top row of an upright thing whose lower part is ``box``: its left and right
+    sides are vertical edges within 30 % of its width (at least a pixel) of the box's first
+    and last columns; each is followed up from the box until it has been missing for more
+    than ``max_gap`` rows, and the thing ends where the shorter one does.
+
+    Args:
+        vertical: a :func:`vertical_edge_mask` (0/1), in the pixels of ``box``.
+        box: ``(x, y, w, h)`` of the part found.
+        reach: the sides are followed at most this many times ``h`` up.
+        max_gap: rows a side may be missing and still go on.
+
+    Returns:
+        The top row; ``y`` when a side does not go on above the box.
+
+    Example:
+        >>> v = np.zeros((40, 20), np.uint8); v[5:30, 4] = v[5:30, 12] = 1
+        >>> upright_top(v, (4, 24, 9, 6), reach=4.0)    # the sides go on up to row 5
+        5
+        >>> upright_top(v, (4, 24, 9, 6), reach=1.0)
+        18
+        >>> v[8:20, 12] = 0                              # the right side ends at row 20
+        >>> upright_top(v, (4, 24, 9, 6), reach=4.0)
+        20
+    """
+    x, y, w, h = box
+    W = vertical.shape[1]
+    tol = max(1, round(0.3 * w))
+    left = np.asarray(vertical[:, max(0, x - tol) : x + tol + 1].any(axis=1))
+    right = np.asarray(vertical[:, max(0, x + w - 1 - tol) : min(W, x + w + tol)].any(axis=1))
+    seen = [y, y]
+    for row in range(y - 1, max(-1, y - 1 - round(reach * h)), -1):
+        for k, side in enumerate((left, right)):
+            if side[row] and seen[k] - row <= max_gap + 1:
+                seen[k] = row
+        if max(seen) - row > max_gap:
+            break
+    return max(seen)
 
 
 def litter_on_floor(bgr: np.ndarray, region: FloorRegion | None = None,
@@ -377,6 +441,76 @@ def litter_candidates(bgr: np.ndarray, region: FloorRegion, cues: dict[str, np.n
             rejected["no_edges"] += 1
             continue
         votes = {c: int(v[y : y + bh, x : x + bw][inside].sum()) for c, v in cues.items()}
-        final[y : y + bh, x : x + bw][inside] = 255
         out.append(FloorCandidate(blob, max(votes, key=lambda c: votes[c])))
+    masks = [_filled(c.blob, (H, W)) for c in out]
+    if params.upright_reach > 0 and out:
+        vertical = vertical_edge_mask(bgr, params)
+        for c, mask in zip(out, masks, strict=True):
+            x, y, bw, bh = c.blob.bbox
+            box = (int(x / s), int(y / s), max(1, round(bw / s)), max(1, round(bh / s)))
+            top = round(upright_top(vertical, box, params.upright_reach) * s)
+            # Up to the picture's top, or longer than a thing is, the sides are a wall's.
+            if top > 0 and y + bh - top <= params.max_aspect * bw:
+                mask[top:y, x : x + bw] = 1
+    out, masks = _join_parts(out, masks)
+    for mask in masks:
+        final[mask > 0] = 255
     return out, final, rejected
+
+
+def _filled(blob: Blob, shape: tuple[int, int]) -> np.ndarray:
+    mask = np.zeros(shape, np.uint8)
+    cv2.drawContours(mask, [blob.contour.reshape(-1, 1, 2)], -1, 1, -1)
+    return mask
+
+
+def _box_of(mask: np.ndarray) -> tuple[int, int, int, int]:
+    x, y, w, h = cv2.boundingRect(cv2.findNonZero(mask))
+    return x, y, w, h
+
+
+def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray]
+                ) -> tuple[list[FloorCandidate], list[np.ndarray]]:
+    """Candidates that are parts of one thing joined: their boxes share at least half the
+    narrower one's columns and overlap or lie within half the shorter one's height of each
+    other (a can split by its print into an upper and a lower part). The joined thing's blob is the
+    union's (area, centroid, box, convex outline); its cue is its largest part's."""
+    boxes = [_box_of(m) for m in masks]
+    group = list(range(len(cands)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i, (xi, yi, wi, hi) in enumerate(boxes):
+        for j in range(i):
+            xj, yj, wj, hj = boxes[j]
+            cols = min(xi + wi, xj + wj) - max(xi, xj)
+            rows_apart = max(yi, yj) - min(yi + hi, yj + hj)
+            if cols >= 0.5 * min(wi, wj) and rows_apart <= 0.5 * min(hi, hj):
+                group[root(i)] = root(j)
+    joined: dict[int, list[int]] = {}
+    for i in range(len(cands)):
+        joined.setdefault(root(i), []).append(i)
+    out, out_masks = [], []
+    for parts in joined.values():
+        mask = masks[parts[0]].copy()
+        for i in parts[1:]:
+            mask |= masks[i]
+        main = max(parts, key=lambda i: cands[i].blob.area)
+        if len(parts) == 1 and mask.sum() == cands[main].blob.area:
+            out.append(cands[main])
+        else:
+            out.append(FloorCandidate(_blob_of(mask), cands[main].cue))
+        out_masks.append(mask)
+    return out, out_masks
+
+
+def _blob_of(mask: np.ndarray) -> Blob:
+    """One blob for all the set pixels of ``mask``, connected or not."""
+    m = cv2.moments(mask, binaryImage=True)
+    points = cv2.findNonZero(mask)
+    hull = cv2.convexHull(points).reshape(-1, 2).astype(np.int32)
+    return Blob(float(m["m00"]), m["m10"] / m["m00"], m["m01"] / m["m00"], _box_of(mask),
+                hull)
