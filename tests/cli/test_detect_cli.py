@@ -37,6 +37,8 @@ def test_detect_with_depth_gives_3d_positions_of_true_items(capsys, aisle_files,
     assert code == 0, err
     dets = json.loads(out)["detections"]
     assert dets and all(len(x["bbox"]) == 4 for x in dets)
+    check = json.loads(out)["mount_check"]          # the simulated mount is exact
+    assert check["verdict"] == "agrees" and check["offset_m"] < 0.002, check
     # Positions are in the base frame; the robot stands at (-1, 0) facing +x.
     true_base = np.array([[o.position[0] + 1.0, o.position[1]] for o in truth])
     # the items standing up from the floor in depth (whichever cue marked most of them)

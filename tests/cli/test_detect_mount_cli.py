@@ -74,12 +74,24 @@ def test_detect_on_real_rgbd_takes_the_mount_from_the_calibration_and_fits_the_f
     args = ["detect-garbage", str(RTAB / "rgb" / "17.jpg"), "--depth",
             str(RTAB / "depth" / "17.png"), "--camera-info", str(RTAB / "calib" / "17.yaml"),
             "--out", str(tmp_path / "o")]
-    code, recorded, err = run(capsys, *args, "--json")
+    code, recorded, err = run(capsys, *args, "--no-fit-floor", "--json")
     assert code == 0, err
     code, fitted, err = run(capsys, *args, "--fit-floor", "--json")
     assert code == 0, err
     n_recorded = len(json.loads(recorded)["detections"])
+    assert "mount_check" not in json.loads(recorded)
     dets = json.loads(fitted)["detections"]
     assert len(dets) <= 1 < n_recorded        # only the cable once the floor is fitted
     for d in dets:
         assert np.hypot(*d["position"][:2]) < 2.5
+    # By default the recorded mount is checked against the floor in depth, and corrected.
+    code, checked, err = run(capsys, *args, "--json")
+    assert code == 0, err
+    data = json.loads(checked)
+    assert data["mount_check"]["verdict"] == "corrected"
+    assert data["mount_check"]["recorded"]["height_m"] == pytest.approx(0.4289, abs=1e-4)
+    assert data["mount_check"]["floor"]["height_m"] == pytest.approx(0.415, abs=0.003)
+    assert [d["bbox"] for d in data["detections"]] == [d["bbox"] for d in dets]
+    code, text, err = run(capsys, *args)
+    assert code == 0, err
+    assert "mount corrected" in text and "--no-fit-floor" in text

@@ -12,6 +12,7 @@ import pytest
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.geometry.camera import deproject, floor_depth
 from floorsight.geometry.plane import (
+    check_mount,
     fit_floor_plane,
     mount_from_plane,
     mount_from_transform,
@@ -139,3 +140,47 @@ def test_local_transform_must_be_a_rotation(tmp_path):
         load_local_transform(tmp_path / "c.yaml")
     (tmp_path / "n.yaml").write_text("image_width: 4\n")
     assert load_local_transform(tmp_path / "n.yaml") is None
+
+
+# ---------------------------------------------------------------- the mount check ----
+
+
+@pytest.mark.parametrize(("recorded", "verdict"), [
+    ((0.42, 20.0, 0.0), "agrees"),           # exact
+    ((0.425, 20.0, 0.0), "agrees"),          # 5 mm high: within the 1 cm tolerance
+    ((0.44, 20.0, 0.5), "corrected"),        # 2 cm high and 0.5 degrees of roll
+    ((0.42, 23.0, 0.0), "corrected"),        # 3 degrees of pitch
+    ((0.70, 20.0, 0.0), "not_floor"),        # 28 cm off: that plane is not this floor
+    ((0.42, 40.0, 0.0), "not_floor"),        # 20 degrees off
+])
+def test_a_recorded_mount_is_checked_against_the_floor_in_depth(recorded, verdict):
+    cam = CameraInfo.from_fov(160, 120, math.radians(80))
+    true = mount(0.42, 20.0)
+    rng = np.random.default_rng(0)
+    depth = floor_depth(cam, true) + rng.normal(0, 0.003, (120, 160)).astype(np.float32)
+    check = check_mount(mount(*recorded), points_of(cam, depth))
+    assert check.verdict == verdict, check.to_dict()
+    h, p, r = mount_from_transform(check.T_base_cam)
+    if verdict == "corrected":                # the floor's height, pitch and roll
+        assert abs(h - 0.42) < 0.003 and abs(math.degrees(p) - 20.0) < 0.3
+        assert abs(math.degrees(r)) < 0.3
+    else:                                     # the recorded mount, untouched
+        assert check.T_base_cam is not None and h == pytest.approx(recorded[0])
+    assert check.offset_m >= 0 and 0.5 < check.floor_share <= 1.0
+    assert check.to_dict()["verdict"] == verdict
+
+
+def test_the_real_frames_recorded_mount_is_corrected_and_the_cable_is_all_that_is_left():
+    bgr, depth, cam, T = frame("17")
+    check = check_mount(T, points_of(cam, depth))
+    assert check.verdict == "corrected"
+    assert 0.015 < check.offset_m < 0.03                    # measured: 2.1 cm
+    assert check.recorded[0] - check.floor[0] == pytest.approx(0.014, abs=0.003)
+    assert len(segment_floor(bgr, cam, check.T_base_cam, depth).candidates) <= 1
+
+
+def test_a_mount_check_without_a_floor_is_an_error():
+    rng = np.random.default_rng(0)
+    wall = np.stack([rng.uniform(-1, 1, 300), rng.uniform(-1, 1, 300), np.full(300, 2.0)], 1)
+    with pytest.raises(InvalidParameterError, match="no plane"):
+        check_mount(mount(0.4, 0.0), wall)

@@ -97,6 +97,23 @@ def _depth_points(cam: CameraInfo, depth: np.ndarray) -> np.ndarray:
     return deproject(cam, u, v, depth).reshape(-1, 3)
 
 
+def _mount_check_line(check: dict[str, Any]) -> str:
+    """One line saying what the mount check found (see ``check_mount``)."""
+    if check["verdict"] == "no_floor":
+        return f"mount not checked: {check['why']}"
+    rec, flo = check["recorded"], check["floor"]
+    seen = (f"the floor in depth says {flo['height_m']:.3f} m up, pitch "
+            f"{flo['pitch_deg']:.2f}, roll {flo['roll_deg']:.2f} degrees (RMS "
+            f"{check['rms_mm']:.1f} mm); the recorded mount {rec['height_m']:.3f} m, "
+            f"{rec['pitch_deg']:.2f}, {rec['roll_deg']:.2f} puts it up to "
+            f"{100 * check['offset_m']:.1f} cm off")
+    return {"agrees": f"mount checked: {seen}: kept",
+            "corrected": f"mount corrected: {seen}: using the floor's (--no-fit-floor "
+                         "keeps the recorded one)",
+            "not_floor": f"mount kept: {seen}, but that plane is too far from the mount or "
+                         "too small to be the floor"}[str(check["verdict"])]
+
+
 def detect_garbage(
     image: Path = typer.Argument(..., help="Colour image of the floor."),
     depth: Path | None = typer.Option(None, help="Registered depth: 16-bit mm or float m."),
@@ -110,9 +127,11 @@ def detect_garbage(
         None, help="Horizontal field of view (degrees): an ideal camera of the image's size."),
     robot: str | None = typer.Option(
         None, help=f"Robot profile for camera and mount: {', '.join(ROBOTS)}."),
-    fit_floor: bool = typer.Option(
-        False, "--fit-floor", help="With --depth: take height, pitch and roll from the "
-        "floor plane seen in depth (the recorded mount is rarely exact to 2 cm)."),
+    fit_floor: bool | None = typer.Option(
+        None, "--fit-floor/--no-fit-floor", help="With --depth: take height, pitch and roll "
+        "from the floor plane seen in depth (the recorded mount is rarely exact to 2 cm). "
+        "Default: check the mount against the floor and correct it when it puts the floor "
+        "more than 1 cm off."),
     pipeline: str = typer.Option("floor", help="floor or thesis."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
@@ -128,7 +147,12 @@ def detect_garbage(
     """
     import numpy as np
 
-    from floorsight.geometry.plane import fit_floor_plane, mount_from_plane, mount_on_plane
+    from floorsight.geometry.plane import (
+        check_mount,
+        fit_floor_plane,
+        mount_from_plane,
+        mount_on_plane,
+    )
     from floorsight.geometry.transform import Transform
     from floorsight.io.camera_info import load_camera_info, load_local_transform
     from floorsight.io.images import read_depth, read_image
@@ -178,6 +202,7 @@ def detect_garbage(
             T_base_cam = profile.T_base_optical()
         if T_base_cam is None:
             T_base_cam = parse_mount(DEFAULT_MOUNT)
+    mount_check: dict[str, object] | None = None
     if fit_floor and d is not None and cam is not None and T_base_cam is not None:
         plane = fit_floor_plane(_depth_points(cam, d))
         T_base_cam = mount_on_plane(T_base_cam, plane)
@@ -186,6 +211,16 @@ def detect_garbage(
             console.print(f"floor from depth: camera {h_:.3f} m up, pitch "
                           f"{math.degrees(p_):.2f}, roll {math.degrees(r_):.2f} degrees "
                           f"(RMS {1000 * plane.rms:.1f} mm)")
+    elif fit_floor is None and d is not None and cam is not None and T_base_cam is not None:
+        try:
+            check = check_mount(T_base_cam, _depth_points(cam, d))
+        except InvalidParameterError as e:     # no floor in the depth: nothing to check
+            mount_check = {"verdict": "no_floor", "why": str(e)}
+        else:
+            T_base_cam = check.T_base_cam
+            mount_check = check.to_dict()
+        if not as_json:
+            console.print(_mount_check_line(mount_check))
     # A photo alone has no camera model: the nominal one is never used without a mount.
     frame = Frame(0, "camera", bgr, cam or CameraInfo.from_fov(W, H, np.deg2rad(60)), d)
     result = gp.process(PosedFrame(frame, Transform.identity(), T_base_cam,
@@ -200,7 +235,8 @@ def detect_garbage(
     records = result.records()
     if as_json:
         print_json({"image": str(image), "pipeline": pipeline, "detections": records,
-                    "rejected": seg.rejected})
+                    "rejected": seg.rejected}
+                   | ({"mount_check": mount_check} if mount_check is not None else {}))
         return
     console.print(f"{len(records)} item(s) with the {pipeline} pipeline"
                   + ("" if cam is not None else " (photo alone: floor from the picture, "

@@ -175,3 +175,105 @@ def mount_on_plane(T_base_cam: Transform, plane: Plane) -> Transform:
     _, _, yaw = matrix_to_rpy(T_base_cam.R @ R_LINK_OPTICAL.T)
     R = rpy_to_matrix(roll, pitch, yaw) @ R_LINK_OPTICAL
     return Transform(R, np.array([T_base_cam.t[0], T_base_cam.t[1], height]))
+
+
+@dataclass(frozen=True)
+class MountCheck:
+    """A recorded camera mount checked against the floor seen in depth.
+
+    Attributes:
+        verdict: ``agrees`` (the recorded mount puts the floor within ``tolerance``),
+            ``corrected`` (it does not; the floor's height, pitch and roll are used), or
+            ``not_floor`` (the plane found is too far from the recorded mount, or holds too
+            few points, to be the floor: the recorded mount is kept).
+        T_base_cam: the mount to use.
+        recorded: (height m, pitch rad, roll rad) of the recorded mount.
+        floor: the same, from the floor plane (:func:`mount_from_plane`).
+        offset_m: the 90th percentile of the floor points' heights under the recorded
+            mount (how far it puts the floor off z = 0).
+        floor_share: the plane's inliers over the valid points.
+        plane: the fitted plane.
+    """
+
+    verdict: str
+    T_base_cam: Transform
+    recorded: tuple[float, float, float]
+    floor: tuple[float, float, float]
+    offset_m: float
+    floor_share: float
+    plane: Plane
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly summary (heights in m, angles in degrees)."""
+        def hpr(v: tuple[float, float, float]) -> dict[str, float]:
+            return {"height_m": round(v[0], 4),
+                    "pitch_deg": round(math.degrees(v[1]), 3) + 0.0,     # never -0.0
+                    "roll_deg": round(math.degrees(v[2]), 3) + 0.0}
+
+        return {"verdict": self.verdict, "recorded": hpr(self.recorded),
+                "floor": hpr(self.floor), "offset_m": round(self.offset_m, 4),
+                "floor_share": round(self.floor_share, 3),
+                "rms_mm": round(1000 * self.plane.rms, 2)}
+
+
+def check_mount(T_base_cam: Transform, points: np.ndarray, tolerance: float = 0.01,
+                max_height_change: float = 0.10, max_tilt_change_deg: float = 10.0,
+                min_share: float = 0.05, threshold: float = 0.02) -> MountCheck:
+    """Check a recorded mount against the floor plane in ``points`` and correct it when it
+    puts the floor more than ``tolerance`` off z = 0.
+
+    The floor is fitted (:func:`fit_floor_plane`, normal within 45° of the recorded
+    mount's up); a plane whose height differs from the recorded one by more than
+    ``max_height_change`` or whose pitch or roll by more than ``max_tilt_change_deg``, or
+    that holds less than ``min_share`` of the valid points, is not taken as the floor.
+
+    Args:
+        T_base_cam: the recorded mount (optical frame -> base, floor z = 0).
+        points: N x 3 points in the optical frame (NaN rows ignored), e.g. from depth.
+        tolerance: the recorded mount agrees when the floor's points lie within this of
+            z = 0 (90th percentile, metres); the 2 cm height cue needs better than 2 cm.
+        max_height_change: the largest correction of the height taken (metres).
+        max_tilt_change_deg: the largest correction of pitch or roll taken (degrees).
+        min_share: the least share of the valid points on the plane.
+        threshold: inlier distance of the plane fit (metres).
+
+    Returns:
+        The verdict and the mount to use.
+
+    Raises:
+        InvalidParameterError: fewer than 3 valid points, or no plane near the floor's
+            orientation.
+
+    Example:
+        >>> from floorsight.geometry.transform import rpy_to_matrix
+        >>> rng = np.random.default_rng(1)
+        >>> pts = np.stack([rng.uniform(-1, 1, 800), np.full(800, 0.40),
+        ...                 rng.uniform(1, 4, 800)], axis=1)        # level, 0.40 m up
+        >>> T = Transform(rpy_to_matrix(0, 0, 0) @ R_LINK_OPTICAL, [0, 0, 0.415])
+        >>> c = check_mount(T, pts)
+        >>> c.verdict, round(c.offset_m, 3), round(float(c.T_base_cam.t[2]), 3)
+        ('corrected', 0.015, 0.4)
+        >>> check_mount(Transform(T.R, [0, 0, 0.405]), pts).verdict
+        'agrees'
+    """
+    p = np.asarray(points, np.float64).reshape(-1, 3)
+    p = p[np.isfinite(p).all(axis=1)]
+    up = T_base_cam.R.T @ np.array([0.0, 0.0, 1.0])
+    plane = fit_floor_plane(p, threshold=threshold, up=up)
+    recorded = mount_from_transform(T_base_cam)
+    floor = mount_from_plane(plane)
+    on = p[np.abs(plane.distance(p)) < threshold]
+    z = (on @ T_base_cam.R.T + T_base_cam.t)[:, 2]
+    offset = float(np.percentile(np.abs(z), 90)) if len(z) else float("inf")
+    share = len(on) / max(len(p), 1)
+    tilt = math.radians(max_tilt_change_deg)
+    credible = (share >= min_share and abs(floor[0] - recorded[0]) <= max_height_change
+                and abs(floor[1] - recorded[1]) <= tilt
+                and abs(floor[2] - recorded[2]) <= tilt)
+    if offset <= tolerance:
+        verdict, T = "agrees", T_base_cam
+    elif credible:
+        verdict, T = "corrected", mount_on_plane(T_base_cam, plane)
+    else:
+        verdict, T = "not_floor", T_base_cam
+    return MountCheck(verdict, T, recorded, floor, offset, share, plane)
