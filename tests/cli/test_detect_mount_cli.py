@@ -95,3 +95,19 @@ def test_detect_on_real_rgbd_takes_the_mount_from_the_calibration_and_fits_the_f
     code, text, err = run(capsys, *args)
     assert code == 0, err
     assert "mount corrected" in text and "--no-fit-floor" in text
+
+
+def test_detect_with_depth_and_no_mount_takes_the_mount_from_the_floor(capsys, tmp_path):
+    calib = (RTAB / "calib" / "17.yaml").read_text()
+    (tmp_path / "cam.yaml").write_text(calib[: calib.index("local_transform")])
+    args = ["detect-garbage", str(RTAB / "rgb" / "17.jpg"), "--depth",
+            str(RTAB / "depth" / "17.png"), "--camera-info", str(tmp_path / "cam.yaml"),
+            "--out", str(tmp_path / "o")]
+    code, out, err = run(capsys, *args, "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["mount_check"]["verdict"] == "from_floor"
+    assert data["mount_check"]["floor"]["height_m"] == pytest.approx(0.415, abs=0.003)
+    assert len(data["detections"]) <= 1                     # the cable
+    code, text, err = run(capsys, *args)
+    assert code == 0 and "no mount given: floor from depth: camera 0.41" in text, err

@@ -130,8 +130,8 @@ def detect_garbage(
     fit_floor: bool | None = typer.Option(
         None, "--fit-floor/--no-fit-floor", help="With --depth: take height, pitch and roll "
         "from the floor plane seen in depth (the recorded mount is rarely exact to 2 cm). "
-        "Default: check the mount against the floor and correct it when it puts the floor "
-        "more than 1 cm off."),
+        "Default: check the mount given against the floor and correct it when it puts the "
+        "floor more than 1 cm off; with no mount given, take the floor's."),
     pipeline: str = typer.Option("floor", help="floor or thesis."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
@@ -194,6 +194,7 @@ def detect_garbage(
         raise InvalidParameterError("--mount needs a camera model: --camera-info, --hfov or "
                                     "--robot")
     T_base_cam = None
+    guessed = False
     if cam is not None:
         T_base_cam = T_mount
         if T_base_cam is None and camera_info is not None:
@@ -202,13 +203,21 @@ def detect_garbage(
             T_base_cam = profile.T_base_optical()
         if T_base_cam is None:
             T_base_cam = parse_mount(DEFAULT_MOUNT)
+            if fit_floor is None and d is not None:
+                fit_floor = guessed = True   # no mount given: the floor in depth beats a guess
     mount_check: dict[str, object] | None = None
     if fit_floor and d is not None and cam is not None and T_base_cam is not None:
         plane = fit_floor_plane(_depth_points(cam, d))
         T_base_cam = mount_on_plane(T_base_cam, plane)
         h_, p_, r_ = mount_from_plane(plane)
+        mount_check = {"verdict": "from_floor",
+                       "floor": {"height_m": round(h_, 4),
+                                 "pitch_deg": round(math.degrees(p_), 3) + 0.0,
+                                 "roll_deg": round(math.degrees(r_), 3) + 0.0},
+                       "rms_mm": round(1000 * plane.rms, 2)}
         if not as_json:
-            console.print(f"floor from depth: camera {h_:.3f} m up, pitch "
+            console.print(("no mount given: " if guessed else "")
+                          + f"floor from depth: camera {h_:.3f} m up, pitch "
                           f"{math.degrees(p_):.2f}, roll {math.degrees(r_):.2f} degrees "
                           f"(RMS {1000 * plane.rms:.1f} mm)")
     elif fit_floor is None and d is not None and cam is not None and T_base_cam is not None:
