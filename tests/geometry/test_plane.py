@@ -12,7 +12,7 @@ import pytest
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.geometry.camera import deproject, floor_depth
 from floorsight.geometry.plane import (
-    check_mount,
+    check_mount_on_floor,
     fit_floor_plane,
     mount_from_plane,
     mount_from_transform,
@@ -158,7 +158,7 @@ def test_a_recorded_mount_is_checked_against_the_floor_in_depth(recorded, verdic
     true = mount(0.42, 20.0)
     rng = np.random.default_rng(0)
     depth = floor_depth(cam, true) + rng.normal(0, 0.003, (120, 160)).astype(np.float32)
-    check = check_mount(mount(*recorded), points_of(cam, depth))
+    check = check_mount_on_floor(mount(*recorded), points_of(cam, depth))
     assert check.verdict == verdict, check.to_dict()
     h, p, r = mount_from_transform(check.T_base_cam)
     if verdict == "corrected":                # the floor's height, pitch and roll
@@ -172,7 +172,7 @@ def test_a_recorded_mount_is_checked_against_the_floor_in_depth(recorded, verdic
 
 def test_the_real_frames_recorded_mount_is_corrected_and_the_cable_is_all_that_is_left():
     bgr, depth, cam, T = frame("17")
-    check = check_mount(T, points_of(cam, depth))
+    check = check_mount_on_floor(T, points_of(cam, depth))
     assert check.verdict == "corrected"
     assert 0.015 < check.offset_m < 0.03                    # measured: 2.1 cm
     assert check.recorded[0] - check.floor[0] == pytest.approx(0.014, abs=0.003)
@@ -183,4 +183,4 @@ def test_a_mount_check_without_a_floor_is_an_error():
     rng = np.random.default_rng(0)
     wall = np.stack([rng.uniform(-1, 1, 300), rng.uniform(-1, 1, 300), np.full(300, 2.0)], 1)
     with pytest.raises(InvalidParameterError, match="no plane"):
-        check_mount(mount(0.4, 0.0), wall)
+        check_mount_on_floor(mount(0.4, 0.0), wall)

@@ -98,7 +98,7 @@ def _depth_points(cam: CameraInfo, depth: np.ndarray) -> np.ndarray:
 
 
 def _mount_check_line(check: dict[str, Any]) -> str:
-    """One line saying what the mount check found (see ``check_mount``)."""
+    """One line saying what the mount check found (see ``check_mount_on_floor``)."""
     if check["verdict"] == "no_floor":
         return f"mount not checked: {check['why']}"
     rec, flo = check["recorded"], check["floor"]
@@ -148,7 +148,7 @@ def detect_garbage(
     import numpy as np
 
     from floorsight.geometry.plane import (
-        check_mount,
+        check_mount_on_floor,
         fit_floor_plane,
         mount_from_plane,
         mount_on_plane,
@@ -222,7 +222,7 @@ def detect_garbage(
                           f"(RMS {1000 * plane.rms:.1f} mm)")
     elif fit_floor is None and d is not None and cam is not None and T_base_cam is not None:
         try:
-            check = check_mount(T_base_cam, _depth_points(cam, d))
+            check = check_mount_on_floor(T_base_cam, _depth_points(cam, d))
         except InvalidParameterError as e:     # no floor in the depth: nothing to check
             mount_check = {"verdict": "no_floor", "why": str(e)}
         else:

@@ -216,7 +216,7 @@ class MountCheck:
                 "rms_mm": round(1000 * self.plane.rms, 2)}
 
 
-def check_mount(T_base_cam: Transform, points: np.ndarray, tolerance: float = 0.01,
+def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: float = 0.01,
                 max_height_change: float = 0.10, max_tilt_change_deg: float = 10.0,
                 min_share: float = 0.05, threshold: float = 0.02) -> MountCheck:
     """Check a recorded mount against the floor plane in ``points`` and correct it when it
@@ -250,10 +250,10 @@ def check_mount(T_base_cam: Transform, points: np.ndarray, tolerance: float = 0.
         >>> pts = np.stack([rng.uniform(-1, 1, 800), np.full(800, 0.40),
         ...                 rng.uniform(1, 4, 800)], axis=1)        # level, 0.40 m up
         >>> T = Transform(rpy_to_matrix(0, 0, 0) @ R_LINK_OPTICAL, [0, 0, 0.415])
-        >>> c = check_mount(T, pts)
+        >>> c = check_mount_on_floor(T, pts)
         >>> c.verdict, round(c.offset_m, 3), round(float(c.T_base_cam.t[2]), 3)
         ('corrected', 0.015, 0.4)
-        >>> check_mount(Transform(T.R, [0, 0, 0.405]), pts).verdict
+        >>> check_mount_on_floor(Transform(T.R, [0, 0, 0.405]), pts).verdict
         'agrees'
     """
     p = np.asarray(points, np.float64).reshape(-1, 3)
