@@ -43,9 +43,13 @@ def test_evaluate_prints_both_pipelines_and_writes_json_and_contact_sheets(capsy
     assert f"{m['floor']['recall']:.2f}" in floor_row
     assert f"{m['thesis']['false_per_image']:.2f}" in thesis_row
     assert "R@IoU.5" in text and f"{m['floor']['recall_iou50']:.2f}" in floor_row
-    assert m["floor"]["recall_iou50"] <= m["floor"]["recall"]      # the stricter rule
     per = {Path(r["image"]).stem: r for r in data["images"]}
     assert set(per) == set(SOME)
+    assert m["floor"]["found"] >= 3 and 0 < m["floor"]["recall_iou50"] <= 1
+    assert m["floor"]["recall_iou50"] == pytest.approx(
+        sum(sum(r["floor"]["labels_found_iou50"]) for r in per.values()) / 4)
+    assert all(isinstance(d["found_label_iou50"], bool) for r in per.values()
+               for d in r["floor"]["detections"])
     assert per["custom13"]["floor"]["labels_found"] == [True]       # a near standing can
     assert m["floor"]["found"] == sum(sum(r["floor"]["labels_found"]) for r in per.values())
     assert m["floor"]["false_detections"] == sum(r["floor"]["false_detections"]

@@ -61,7 +61,7 @@ def test_box_overlap_is_intersection_over_union():
     assert box_iou((0, 0, 0, 0), (0, 0, 0, 0)) == 0.0
 
 
-def test_by_overlap_a_thing_found_as_two_boxes_counts_once_and_a_half_box_misses():
+def test_by_overlap_a_thing_found_as_two_boxes_counts_once_and_a_small_box_misses():
     truth = [BOX]                                  # x 90..110, y 45..55
     halves = [(90, 45, 20, 5), (90, 50, 20, 5)]    # upper and lower half: IoU 0.5 each
     s = score_boxes(truth, halves)
@@ -77,6 +77,17 @@ def test_by_overlap_each_label_takes_its_best_box():
     s = score_boxes([a, b], [(52, 40, 20, 20), (41, 40, 20, 20)])
     assert s.found == [True, True] and s.hits == [True, True]
     assert summarise([s]).precision == 1.0
+
+
+def test_by_overlap_the_best_pair_is_matched_first():
+    # Box 0 overlaps label 0 by 0.74 and label 1 by 0.82; box 1 label 0 by 0.67 and label 1
+    # by 0.38. Matching label 0 first to its best box (0) would leave label 1 with nothing.
+    a, b = LabelBox(10, 10, 20, 20), LabelBox(15, 10, 20, 20)
+    boxes = [(3, 0, 20, 20), (-4, 0, 20, 20)]
+    assert [round(box_iou(lab.xywh, bx), 2) for lab in (a, b) for bx in boxes] == \
+        [0.74, 0.67, 0.82, 0.38]
+    s = score_boxes([a, b], boxes)
+    assert s.found == [True, True] and s.hits == [True, True]
 
 
 def test_min_iou_must_be_in_range():

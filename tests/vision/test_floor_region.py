@@ -14,8 +14,11 @@ from floorsight.errors import InvalidImageError, InvalidParameterError
 from floorsight.eval.labelled import LabelBox, box_iou, score_boxes, score_image, summarise
 from floorsight.io.images import read_image
 from floorsight.io.labels import read_yolo
+from floorsight.vision.blobs import find_blobs
 from floorsight.vision.floor_region import (
+    FloorCandidate,
     FloorRegionParams,
+    _join_parts,
     floor_region,
     litter_candidates,
     litter_cues,
@@ -110,18 +113,88 @@ def test_the_sides_are_followed_only_while_both_go_on():
     assert vertical_edge_mask(img)[30:50].sum() == 0
 
 
-def test_a_can_split_in_two_by_its_print_is_one_thing():
+def _part(box: tuple[int, int, int, int], shape=(200, 200)):
+    mask = np.zeros(shape, np.uint8)
+    x, y, w, h = box
+    mask[y : y + h, x : x + w] = 1
+    blob = find_blobs(mask)[0]
+    return FloorCandidate(blob, "hole"), mask
+
+
+@pytest.mark.parametrize(("upper", "lower", "joined"), [
+    ((50, 40, 30, 30), (48, 76, 34, 30), True),    # 6 rows apart: one can, split by print
+    ((60, 40, 15, 30), (48, 76, 34, 30), True),    # the upper part only its right half
+    ((50, 40, 30, 30), (48, 82, 34, 30), False),   # 12 rows apart: two things
+    ((50, 40, 30, 30), (75, 76, 34, 30), False),   # sharing too few columns
+    ((50, 10, 8, 30), (50, 42, 8, 30), False),     # together longer than 4 widths
+])
+def test_parts_of_one_thing_are_joined_and_separate_things_are_not(upper, lower, joined):
+    (a, ma), (b, mb) = _part(upper), _part(lower)
+    out, _ = _join_parts([a, b], [ma, mb], [False, False], max_aspect=4.0)
+    assert len(out) == (1 if joined else 2)
+    if joined:
+        assert out[0].blob.area == a.blob.area + b.blob.area
+        assert out[0].blob.bbox[1] == upper[1] and sum(out[0].blob.bbox[1::2]) == 106
+    else:
+        assert out[0] is a and out[1] is b                   # untouched
+
+
+def test_the_split_cans_of_the_dev_set_are_one_box_each(dev):
+    # custom197, 245 and 269: a standing can whose print splits it into an upper and a
+    # lower part; each gave two boxes before the parts were joined.
+    for name, img, labs in dev:
+        if name in ("custom197.jpg", "custom245.jpg", "custom269.jpg"):
+            boxes = [c.blob.bbox for c in segment("floor", img).candidates]
+            assert len(boxes) == 1, (name, boxes)
+            assert score_boxes(labs, boxes).found == [True], (name, boxes)
+
+def lying(img: np.ndarray, x: int, y: int, w: int, h: int) -> None:
+    """A blue bottle lying on its side, its cap silver: (x, y) top-left."""
+    cv2.rectangle(img, (x, y), (x + w, y + h), (150, 60, 20), -1)
+    cv2.rectangle(img, (x, y), (x + 3, y + h), (200, 200, 200), -1)
+    cv2.line(img, (x + w // 2, y), (x + w // 2 - 4, y + h), (40, 40, 220), 2)
+
+
+def test_a_thing_whose_sides_do_not_go_on_keeps_its_box_and_area():
     img = corridor()
-    can(img, 150, 140, w=16, h=70)
-    img[172:186, 150:167] = FLOOR       # a band of floor colour across its middle
-    r = floor_region(img)
-    only_join = FloorRegionParams(upright_reach=0)
-    whole, mask, _ = litter_candidates(img, r, litter_cues(img, r), only_join)
-    assert len(whole) == 1, [c.blob.bbox for c in whole]
-    assert cv2.connectedComponents(mask)[0] - 1 == 2        # found as two parts
-    _, y, _, h = whole[0].blob.bbox
-    assert y <= 142 and y + h >= 208
-    assert whole[0].blob.area == int((mask > 0).sum())
+    can(img, 150, 170)                                       # on the open floor
+    lying(img, 60, 98, 48, 16)                               # lying against the baseboard
+    grown = litter_on_floor(img)
+    found = litter_on_floor(img, params=FloorRegionParams(upright_reach=0))
+    assert [(c.blob.bbox, c.blob.area) for c in grown] == \
+        [(c.blob.bbox, c.blob.area) for c in found] and len(found) == 2
+
+
+@pytest.mark.parametrize("wall", ["tiles", "radiator", "door"])
+def test_a_lying_thing_in_front_of_vertical_lines_on_the_wall_does_not_grow(wall):
+    img = corridor()
+    if wall == "tiles":
+        for cx in range(5, 320, 18):
+            cv2.line(img, (cx, 0), (cx, 99), (150, 150, 150), 1)
+    elif wall == "radiator":                 # many vertical fins that end at its top
+        cv2.rectangle(img, (80, 40), (170, 90), (200, 200, 200), -1)
+        for cx in range(82, 170, 6):
+            cv2.line(img, (cx, 42), (cx, 88), (120, 120, 120), 1)
+    else:
+        cv2.rectangle(img, (95, 10), (150, 99), (60, 90, 120), 3)
+    lying(img, 100, 98, 48, 16)
+    found = litter_on_floor(img)
+    assert len(found) == 1 and found[0].blob.bbox[1] >= 90, [c.blob.bbox for c in found]
+
+
+def test_the_sides_of_a_wall_pattern_that_go_on_past_the_reach_are_not_a_thing():
+    v = np.zeros((120, 40), np.uint8)
+    v[:, 10] = v[:, 20] = 1                  # two lines from the top of the picture down
+    assert upright_top(v, (10, 100, 11, 10), reach=4) == 100
+    assert upright_top(v, (10, 100, 3, 10), reach=4) == 100   # too narrow for two sides
+
+
+def test_two_cans_one_above_the_other_stay_two():
+    img = corridor()
+    can(img, 150, 200, w=16, h=28)           # a near can
+    can(img, 152, 172, w=12, h=18)           # a farther one just above it, 10 px apart
+    found = litter_on_floor(img)
+    assert len(found) == 2, [c.blob.bbox for c in found]
 
 
 def test_things_on_the_wall_are_not_on_the_floor():

@@ -103,12 +103,15 @@ def evaluate(
             s = score_image(truth, cents)
             scores[p].append(s)
             boxes = [tuple(float(v) for v in c.blob.bbox) for c in seg.candidates]
-            box_scores[p].append(score_boxes(truth, boxes))
+            sb = score_boxes(truth, boxes)
+            box_scores[p].append(sb)
             rec[p] = {"detections": [{"bbox": list(b), "centroid": list(c), "cue": d.cue,
-                                      "found_label": hit}
-                                     for b, c, d, hit in zip(boxes, cents, seg.candidates,
-                                                             s.hits, strict=True)],
-                      "labels_found": s.found, "false_detections": s.false_detections}
+                                      "found_label": hit, "found_label_iou50": hit_box}
+                                     for b, c, d, hit, hit_box in zip(
+                                         boxes, cents, seg.candidates, s.hits, sb.hits,
+                                         strict=True)],
+                      "labels_found": s.found, "labels_found_iou50": sb.found,
+                      "false_detections": s.false_detections}
             sheets[p].append(SheetImage(path.name, bgr, [b.xywh for b in truth], s.found,
                                         boxes, s.hits))  # type: ignore[arg-type]
         records.append(rec)

@@ -6,9 +6,10 @@ no label is a *false detection*. Recall is found labels over all labels, precisi
 detections that found a label over all detections; false detections per image is their count
 over the number of images. A detection inside two grown boxes finds both.
 
-:func:`score_boxes` is the stricter rule of object-detection benchmarks (PASCAL VOC): each
-label is matched to at most one detection box and each box to at most one label, greedily by
-overlap (intersection over union), and a match needs at least ``min_iou`` (0.5). It tells
+:func:`score_boxes` is the stricter, VOC-style rule of object-detection benchmarks: each
+label is matched to at most one detection box and each box to at most one label, the pairs
+taken in order of their overlap (intersection over union, not of detection confidence), and
+a match needs at least ``min_iou`` (0.5). It tells
 whether the detected box covers the thing, and it counts a thing found as two boxes once.
 
 Example:

@@ -69,7 +69,9 @@ class FloorRegionParams:
         min_floor_frac: below this much floor in the picture there is no floor to search.
         upright_reach: an upright item (a can, a bottle) standing against a wall is found
             by its foot on the floor; its sides, vertical edges, are followed up to this
-            many times its found height to give its whole box (0: not followed).
+            many times its found height to give its whole box (0: not followed). Not for
+            a part more than twice as wide as high (a lying thing); the size and shape
+            limits above apply to the part found, not to the grown box.
     """
 
     work_width: int = 256
@@ -88,7 +90,7 @@ class FloorRegionParams:
     min_edge_frac: float = 0.35
     min_floor_frac: float = 0.05
     floor_share: float = 0.25
-    upright_reach: float = 3.0
+    upright_reach: float = 4.0
 
     def __post_init__(self) -> None:
         for name in ("chroma_tol", "lightness_tol", "edge_tol", "close_frac", "contrast",
@@ -320,20 +322,24 @@ def upright_top(vertical: np.ndarray, box: tuple[int, int, int, int], reach: flo
         max_gap: rows a side may be missing and still go on.
 
     Returns:
-        The top row; ``y`` when a side does not go on above the box.
+        The top row; ``y`` when a side does not go on above the box, when both still go
+        on ``reach`` times ``h`` up (a wall's lines, a door's frame: not a thing's sides),
+        or when the box is less than 4 pixels wide (too narrow to tell two sides apart).
 
     Example:
         >>> v = np.zeros((40, 20), np.uint8); v[5:30, 4] = v[5:30, 12] = 1
         >>> upright_top(v, (4, 24, 9, 6), reach=4.0)    # the sides go on up to row 5
         5
-        >>> upright_top(v, (4, 24, 9, 6), reach=1.0)
-        18
+        >>> upright_top(v, (4, 24, 9, 6), reach=1.0)   # still going on 6 rows up: a wall's
+        24
         >>> v[8:20, 12] = 0                              # the right side ends at row 20
         >>> upright_top(v, (4, 24, 9, 6), reach=4.0)
         20
     """
     x, y, w, h = box
     W = vertical.shape[1]
+    if w < 4:
+        return y
     tol = max(1, round(0.3 * w))
     left = np.asarray(vertical[:, max(0, x - tol) : x + tol + 1].any(axis=1))
     right = np.asarray(vertical[:, max(0, x + w - 1 - tol) : min(W, x + w + tol)].any(axis=1))
@@ -343,8 +349,8 @@ def upright_top(vertical: np.ndarray, box: tuple[int, int, int, int], reach: flo
             if side[row] and seen[k] - row <= max_gap + 1:
                 seen[k] = row
         if max(seen) - row > max_gap:
-            break
-    return max(seen)
+            return max(seen)
+    return y                    # both sides go on past the reach: not a thing's
 
 
 def litter_on_floor(bgr: np.ndarray, region: FloorRegion | None = None,
@@ -443,16 +449,23 @@ def litter_candidates(bgr: np.ndarray, region: FloorRegion, cues: dict[str, np.n
         votes = {c: int(v[y : y + bh, x : x + bw][inside].sum()) for c, v in cues.items()}
         out.append(FloorCandidate(blob, max(votes, key=lambda c: votes[c])))
     masks = [_filled(c.blob, (H, W)) for c in out]
+    grown = [False] * len(out)
     if params.upright_reach > 0 and out:
         vertical = vertical_edge_mask(bgr, params)
-        for c, mask in zip(out, masks, strict=True):
+        for i, c in enumerate(out):
             x, y, bw, bh = c.blob.bbox
+            if bh < 0.5 * bw:
+                continue        # more than twice as wide as high: a lying thing, whole
             box = (int(x / s), int(y / s), max(1, round(bw / s)), max(1, round(bh / s)))
-            top = round(upright_top(vertical, box, params.upright_reach) * s)
+            t = upright_top(vertical, box, params.upright_reach)
+            if t >= box[1]:
+                continue
+            top = min(y, round(t * s))
             # Up to the picture's top, or longer than a thing is, the sides are a wall's.
             if top > 0 and y + bh - top <= params.max_aspect * bw:
-                mask[top:y, x : x + bw] = 1
-    out, masks = _join_parts(out, masks)
+                masks[i][top:y, x : x + bw] = 1
+                grown[i] = True
+    out, masks = _join_parts(out, masks, grown, params.max_aspect)
     for mask in masks:
         final[mask > 0] = 255
     return out, final, rejected
@@ -469,12 +482,13 @@ def _box_of(mask: np.ndarray) -> tuple[int, int, int, int]:
     return x, y, w, h
 
 
-def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray]
-                ) -> tuple[list[FloorCandidate], list[np.ndarray]]:
+def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray], grown: list[bool],
+                max_aspect: float) -> tuple[list[FloorCandidate], list[np.ndarray]]:
     """Candidates that are parts of one thing joined: their boxes share at least half the
-    narrower one's columns and overlap or lie within half the shorter one's height of each
-    other (a can split by its print into an upper and a lower part). The joined thing's blob is the
-    union's (area, centroid, box, convex outline); its cue is its largest part's."""
+    narrower one's columns and overlap or lie within 30 % of the shorter one's height of each
+    other (a can split by its print into an upper and a lower part), and the joined box is
+    no longer than ``max_aspect`` times its width. The blob of a joined or ``grown`` thing
+    is the union's (:func:`_blob_of`); its cue is its largest part's."""
     boxes = [_box_of(m) for m in masks]
     group = list(range(len(cands)))
 
@@ -488,7 +502,10 @@ def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray]
             xj, yj, wj, hj = boxes[j]
             cols = min(xi + wi, xj + wj) - max(xi, xj)
             rows_apart = max(yi, yj) - min(yi + hi, yj + hj)
-            if cols >= 0.5 * min(wi, wj) and rows_apart <= 0.5 * min(hi, hj):
+            tall = max(yi + hi, yj + hj) - min(yi, yj)
+            wide = max(xi + wi, xj + wj) - min(xi, xj)
+            if (cols >= 0.5 * min(wi, wj) and rows_apart <= 0.3 * min(hi, hj)
+                    and tall <= max_aspect * wide):
                 group[root(i)] = root(j)
     joined: dict[int, list[int]] = {}
     for i in range(len(cands)):
@@ -499,7 +516,7 @@ def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray]
         for i in parts[1:]:
             mask |= masks[i]
         main = max(parts, key=lambda i: cands[i].blob.area)
-        if len(parts) == 1 and mask.sum() == cands[main].blob.area:
+        if len(parts) == 1 and not grown[main]:
             out.append(cands[main])
         else:
             out.append(FloorCandidate(_blob_of(mask), cands[main].cue))
@@ -508,7 +525,9 @@ def _join_parts(cands: list[FloorCandidate], masks: list[np.ndarray]
 
 
 def _blob_of(mask: np.ndarray) -> Blob:
-    """One blob for all the set pixels of ``mask``, connected or not."""
+    """One blob for all the set pixels of ``mask``, connected or not: their count, centroid
+    and box, and the convex hull of them as the outline (which spans the gap between the
+    parts of a joined thing)."""
     m = cv2.moments(mask, binaryImage=True)
     points = cv2.findNonZero(mask)
     hull = cv2.convexHull(points).reshape(-1, 2).astype(np.int32)
