@@ -37,8 +37,15 @@ def test_detect_with_depth_gives_3d_positions_of_true_items(capsys, aisle_files,
     assert code == 0, err
     dets = json.loads(out)["detections"]
     assert dets and all(len(x["bbox"]) == 4 for x in dets)
-    check = json.loads(out)["mount_check"]          # the simulated mount is exact
-    assert check["verdict"] == "agrees" and check["offset_m"] < 0.002, check
+    check = json.loads(out)["mount_check"]     # no mount given: the floor's, the D435 mount's
+    assert check["verdict"] == "from_floor", check
+    assert abs(check["floor"]["height_m"] - 0.45) < 0.003
+    assert abs(check["floor"]["pitch_deg"] - 35) < 0.2, check
+    code, out, err = run(capsys, "detect-garbage", str(d / "rgb.png"), "--depth",
+                         str(d / "depth.png"), "--camera-info", str(d / "camera.yaml"),
+                         "--robot", "d435_floor", "--out", str(tmp_path / "o"), "--json")
+    check = json.loads(out)["mount_check"]     # the simulated robot's mount is exact
+    assert code == 0 and check["verdict"] == "agrees" and check["offset_m"] < 0.002, check
     # Positions are in the base frame; the robot stands at (-1, 0) facing +x.
     true_base = np.array([[o.position[0] + 1.0, o.position[1]] for o in truth])
     # the items standing up from the floor in depth (whichever cue marked most of them)

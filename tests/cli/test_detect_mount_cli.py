@@ -14,6 +14,7 @@ import pytest
 from floorsight.cli.detect import parse_mount
 from floorsight.errors import InvalidParameterError
 from floorsight.geometry.plane import mount_from_transform
+from floorsight.io.images import read_depth
 from floorsight.robots import PROFILES
 from tests.cli.test_cli import run
 
@@ -111,3 +112,33 @@ def test_detect_with_depth_and_no_mount_takes_the_mount_from_the_floor(capsys, t
     assert len(data["detections"]) <= 1                     # the cable
     code, text, err = run(capsys, *args)
     assert code == 0 and "no mount given: floor from depth: camera 0.41" in text, err
+
+
+def test_depth_that_shows_no_floor_never_gives_a_mount(capsys, tmp_path):
+    from floorsight.io.images import write_depth_png
+
+    calib = (RTAB / "calib" / "17.yaml").read_text()
+    (tmp_path / "cam.yaml").write_text(calib[: calib.index("local_transform")])
+    ceiling = np.zeros((480, 640), np.float32)
+    ceiling[:120] = 1.0                       # something 1 m ahead at the top, nothing else
+    write_depth_png(tmp_path / "ceiling.png", ceiling)
+    import cv2
+
+    kilo = np.asarray(read_depth(RTAB / "depth" / "17.png")) * 1000.0   # mm written as m
+    assert cv2.imwrite(str(tmp_path / "kilo.tiff"), np.nan_to_num(kilo).astype(np.float32))
+    base = ["detect-garbage", str(RTAB / "rgb" / "17.jpg"), "--camera-info",
+            str(tmp_path / "cam.yaml"), "--out", str(tmp_path / "o")]
+    for depth in ("ceiling.png", "kilo.tiff"):
+        code, out, err = run(capsys, *base, "--depth", str(tmp_path / depth), "--json")
+        assert code == 0, err
+        check = json.loads(out)["mount_check"]
+        assert check["verdict"] == "no_floor" and depth in check["why"], check
+        code, _, err = run(capsys, *base, "--depth", str(tmp_path / depth), "--fit-floor")
+        assert code == 2 and f"--depth {tmp_path / depth}: no floor" in err, err
+    mirror = ("local_transform:\n   rows: 3\n   cols: 4\n   data: [ 1., 0., 0., 0., 0., 1., 0., "
+              "0., 0., 0., -1., 0.4 ]\n")                      # determinant -1
+    (tmp_path / "mirror.yaml").write_text(calib[: calib.index("local_transform")] + mirror)
+    code, _, err = run(capsys, "detect-garbage", str(RTAB / "rgb" / "17.jpg"),
+                       "--camera-info", str(tmp_path / "mirror.yaml"), "--out",
+                       str(tmp_path / "o"))
+    assert code == 2 and "mirror.yaml" in err and "reflection" in err, err

@@ -86,6 +86,17 @@ def test_evaluate_counts_images_without_a_label_file_as_empty(capsys, small_set,
     assert code == 0 and "1 without a label file" in text and "3 label(s)" in text
 
 
+def test_evaluate_warns_of_images_a_coco_file_does_not_list(capsys, small_set, tmp_path):
+    img, _ = small_set
+    p = tmp_path / "c.json"
+    p.write_text(json.dumps({"images": [{"id": 1, "file_name": "custom13.jpg"}],
+                             "annotations": [{"image_id": 1, "bbox": [209, 77, 74, 153]}]}))
+    code, text, err = run(capsys, "evaluate", str(img), "--labels", str(p), "--format",
+                          "coco", "--out", str(tmp_path / "o"))
+    assert code == 0, err
+    assert "warning: 3 not in the COCO file's images" in " ".join(text.split())
+
+
 def test_evaluate_bad_input_is_one_line(capsys, small_set, tmp_path):
     img, lab = small_set
     (tmp_path / "bad").mkdir()
@@ -99,6 +110,7 @@ def test_evaluate_bad_input_is_one_line(capsys, small_set, tmp_path):
         ([str(img), "--labels", str(lab), "--format", "coco"], "not a folder"),
         ([str(tmp_path / "nothing"), "--labels", str(lab)], "no such file or folder"),
         ([str(lab), "--labels", str(lab)], "no images"),
+        ([str(img), "--labels", str(img)], "labels none of the 4 image(s)"),   # wrong folder
     ]
     for argv, words in cases:
         code, _, err = run(capsys, "evaluate", *argv, "--out", str(tmp_path / "o"))

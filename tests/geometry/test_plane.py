@@ -12,8 +12,10 @@ import pytest
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.geometry.camera import deproject, floor_depth
 from floorsight.geometry.plane import (
+    Plane,
     check_mount_on_floor,
     fit_floor_plane,
+    floor_problem,
     mount_from_plane,
     mount_from_transform,
     mount_on_plane,
@@ -184,3 +186,26 @@ def test_a_mount_check_without_a_floor_is_an_error():
     wall = np.stack([rng.uniform(-1, 1, 300), rng.uniform(-1, 1, 300), np.full(300, 2.0)], 1)
     with pytest.raises(InvalidParameterError, match="no plane"):
         check_mount_on_floor(mount(0.4, 0.0), wall)
+
+
+def test_an_upside_down_camera_is_checked_with_its_roll_wrapped():
+    cam = CameraInfo.from_fov(160, 120, math.radians(80))
+    depth = floor_depth(cam, mount(0.42, 10.0, 180.0))          # mounted upside down
+    for recorded in ((0.44, 10.0, 180.0), (0.44, 10.0, -179.0), (0.42, 10.0, 178.0)):
+        check = check_mount_on_floor(mount(*recorded), points_of(cam, depth))
+        assert check.verdict == "corrected", (recorded, check.to_dict())
+        assert abs(mount_from_transform(check.T_base_cam)[0] - 0.42) < 0.003
+
+
+def test_a_floor_is_below_the_camera_at_a_robots_height_and_holds_enough_points():
+    assert floor_problem(Plane(np.array([0.0, -1.0, 0.0]), 0.42, inliers=5000)) is None
+    assert "411.5" in floor_problem(Plane(np.array([0.0, -1.0, 0.0]), 411.5, inliers=5000))
+    assert "3 points" in floor_problem(Plane(np.array([0.0, -1.0, 0.0]), 0.42, inliers=3))
+    rng = np.random.default_rng(0)
+    ceiling = np.stack([rng.uniform(-1, 1, 400), np.full(400, -1.0),
+                        rng.uniform(1, 4, 400)], axis=1)        # 1 m above a level camera
+    with pytest.raises(InvalidParameterError, match="above the camera"):
+        fit_floor_plane(ceiling)
+    few = ceiling[:3] * [1, -1, 1]                               # three floor points
+    check = check_mount_on_floor(mount(0.9, 0.0), few)
+    assert check.verdict == "not_floor" and check.T_base_cam is not None

@@ -66,6 +66,15 @@ def test_coco_boxes_by_file_name(tmp_path):
     ([{"id": 1, "file_name": "a"}], [{"image_id": 1, "bbox": [0, 0, 1]}], "bbox must be"),
     ([{"id": 1, "file_name": "a"}], [{"image_id": 1, "bbox": [0, 0, 0, 1]}], "bbox must be"),
     ([{"id": 1, "file_name": "a"}], [{"image_id": 1, "bbox": [0, "x", 1, 1]}], "bbox must be"),
+    ([{"id": 1, "file_name": "a"}], [{"image_id": 1, "bbox": [0, 0, 10**400, 1]}],
+     "bbox must be"),
+    ([{"id": 1, "file_name": "a"}], [{"image_id": 1, "bbox": [0, 0, 1e12, 1]}], "under 1e9"),
+    ([{"id": [1], "file_name": "a"}], [], "id must be a number or a string"),
+    ([{"id": 1, "file_name": None}], [], "file_name must be a file name"),
+    ([{"id": 1, "file_name": ""}], [], "file_name must be a file name"),
+    ([{"id": 1, "file_name": "a"}, {"id": 1, "file_name": "b"}], [], "used twice"),
+    ([{"id": 1, "file_name": "a"}], [{"image_id": [1], "bbox": [0, 0, 1, 1]}],
+     "not in 'images'"),
 ])
 def test_coco_bad_entries_name_file_and_entry(tmp_path, images, annotations, words):
     p = coco(tmp_path, images, annotations)
@@ -82,3 +91,19 @@ def test_coco_not_json_or_not_coco(tmp_path):
     p.write_text("[]")
     with pytest.raises(LabelError, match="'images' and 'annotations'"):
         read_coco(p)
+
+
+def test_label_files_that_are_not_utf8_text_are_one_error_and_a_bom_is_fine(tmp_path):
+    p = tmp_path / "a.txt"
+    p.write_bytes(b"0 0.5 0.5 \xff\xfe 0.1\n")
+    with pytest.raises(LabelError, match="not a UTF-8 text file"):
+        read_yolo(p, 10, 10)
+    p.write_bytes("\ufeff0 0.5 0.5 0.1 0.1\n".encode())
+    assert read_yolo(p, 10, 10) == [LabelBox(5.0, 5.0, 1.0, 1.0, 0)]
+    j = tmp_path / "c.json"
+    j.write_bytes(b"\x89PNG\r\n\x1a\n")
+    with pytest.raises(LabelError, match="not a UTF-8 text file"):
+        read_coco(j)
+    j.write_text("[" * 100000 + "]" * 100000)
+    with pytest.raises(LabelError, match=r"c\.json"):
+        read_coco(j)

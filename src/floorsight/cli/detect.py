@@ -150,6 +150,7 @@ def detect_garbage(
     from floorsight.geometry.plane import (
         check_mount_on_floor,
         fit_floor_plane,
+        floor_problem,
         mount_from_plane,
         mount_on_plane,
     )
@@ -207,24 +208,37 @@ def detect_garbage(
                 fit_floor = guessed = True   # no mount given: the floor in depth beats a guess
     mount_check: dict[str, object] | None = None
     if fit_floor and d is not None and cam is not None and T_base_cam is not None:
-        plane = fit_floor_plane(_depth_points(cam, d))
-        T_base_cam = mount_on_plane(T_base_cam, plane)
-        h_, p_, r_ = mount_from_plane(plane)
-        mount_check = {"verdict": "from_floor",
-                       "floor": {"height_m": round(h_, 4),
-                                 "pitch_deg": round(math.degrees(p_), 3) + 0.0,
-                                 "roll_deg": round(math.degrees(r_), 3) + 0.0},
-                       "rms_mm": round(1000 * plane.rms, 2)}
-        if not as_json:
-            console.print(("no mount given: " if guessed else "")
-                          + f"floor from depth: camera {h_:.3f} m up, pitch "
-                          f"{math.degrees(p_):.2f}, roll {math.degrees(r_):.2f} degrees "
-                          f"(RMS {1000 * plane.rms:.1f} mm)")
+        try:
+            plane = fit_floor_plane(_depth_points(cam, d))
+            problem = floor_problem(plane)
+        except InvalidParameterError as e:
+            problem = str(e)
+        if problem is not None and not guessed:
+            raise InvalidParameterError(f"--depth {depth}: no floor to take the mount from: "
+                                        f"{problem}")
+        if problem is not None:
+            mount_check = {"verdict": "no_floor", "why": f"--depth {depth}: {problem}"}
+            if not as_json:
+                console.print(f"no mount given, and none from the floor in --depth {depth} "
+                              f"({problem}): the nominal mount {DEFAULT_MOUNT}")
+        else:
+            T_base_cam = mount_on_plane(T_base_cam, plane)
+            h_, p_, r_ = mount_from_plane(plane)
+            mount_check = {"verdict": "from_floor",
+                           "floor": {"height_m": round(h_, 4),
+                                     "pitch_deg": round(math.degrees(p_), 3) + 0.0,
+                                     "roll_deg": round(math.degrees(r_), 3) + 0.0},
+                           "rms_mm": round(1000 * plane.rms, 2)}
+            if not as_json:
+                console.print(("no mount given: " if guessed else "")
+                              + f"floor from depth: camera {h_:.3f} m up, pitch "
+                              f"{math.degrees(p_):.2f}, roll {math.degrees(r_):.2f} degrees "
+                              f"(RMS {1000 * plane.rms:.1f} mm)")
     elif fit_floor is None and d is not None and cam is not None and T_base_cam is not None:
         try:
             check = check_mount_on_floor(T_base_cam, _depth_points(cam, d))
         except InvalidParameterError as e:     # no floor in the depth: nothing to check
-            mount_check = {"verdict": "no_floor", "why": str(e)}
+            mount_check = {"verdict": "no_floor", "why": f"--depth {depth}: {e}"}
         else:
             T_base_cam = check.T_base_cam
             mount_check = check.to_dict()

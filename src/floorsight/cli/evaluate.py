@@ -115,6 +115,11 @@ def evaluate(
             sheets[p].append(SheetImage(path.name, bgr, [b.xywh for b in truth], s.found,
                                         boxes, s.hits))  # type: ignore[arg-type]
         records.append(rec)
+    if len(unlabelled) == len(images):
+        hint = ("a COCO file whose images[].file_name are these images' names" if coco
+                is not None else "a NAME.txt per image NAME")
+        raise LabelError(f"--labels {labels}: labels none of the {len(images)} image(s) "
+                         f"(expected {hint})")
     metrics = {p: summarise(scores[p]).to_dict() for p in order}
     for p in order:
         by_box = summarise(box_scores[p])
@@ -148,7 +153,10 @@ def evaluate(
         return
     console.print(f"{len(images)} image(s), {metrics[pipeline]['labels']} label(s)"
                   + (f"; {len(unlabelled)} without a label file (no litter)"
-                     if unlabelled else ""))
+                     if unlabelled and coco is None else "")
+                  + (f"; warning: {len(unlabelled)} not in the COCO file's images, "
+                     "scored as having no litter" if unlabelled and coco is not None
+                     else ""))
     console.print(f"{'pipeline':<10} {'recall':>7} {'precision':>9} {'false/image':>11} "
                   f"{'detections':>10} {'R@IoU.5':>8} {'P@IoU.5':>8}", soft_wrap=True)
     for p in order:

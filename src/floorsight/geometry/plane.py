@@ -81,8 +81,9 @@ def fit_floor_plane(points: np.ndarray, threshold: float = 0.02, iterations: int
         The plane (refined by least squares on its inliers) with its RMS residual.
 
     Raises:
-        InvalidParameterError: fewer than 3 finite points, a non-positive threshold, or no
-            plane of that orientation holding at least 3 points.
+        InvalidParameterError: fewer than 3 finite points, a non-positive threshold, no
+            plane of that orientation holding at least 3 points, or a best plane above the
+            camera.
     """
     p = np.asarray(points, np.float64).reshape(-1, 3)
     p = p[np.isfinite(p).all(axis=1)]
@@ -120,6 +121,9 @@ def fit_floor_plane(points: np.ndarray, threshold: float = 0.02, iterations: int
         if len(inl) < 3:
             break
         n, off = _plane_from(inl)
+    if n @ up_u < 0:
+        raise InvalidParameterError("the best plane is above the camera (a ceiling, or a "
+                                    "table seen from below), not a floor")
     d = p @ n + off
     inl_d = d[np.abs(d) < threshold]
     rms = float(np.sqrt(np.mean(inl_d ** 2))) if len(inl_d) else 0.0
@@ -177,6 +181,38 @@ def mount_on_plane(T_base_cam: Transform, plane: Plane) -> Transform:
     return Transform(R, np.array([T_base_cam.t[0], T_base_cam.t[1], height]))
 
 
+#: A floor seen in depth is believed when the camera is this high above it (metres) ...
+FLOOR_HEIGHT_RANGE = (0.05, 3.0)
+#: ... and it holds at least this many points.
+MIN_FLOOR_POINTS = 500
+
+
+def floor_problem(plane: Plane) -> str | None:
+    """Why ``plane`` cannot be the floor under a robot's camera, or None: the camera must be
+    ``FLOOR_HEIGHT_RANGE`` above it (a plane above the camera is a ceiling or a table seen
+    from below; a height of 400 m is depth in the wrong unit) and it must hold
+    ``MIN_FLOOR_POINTS`` points.
+
+    Example:
+        >>> floor_problem(Plane(np.array([0.0, -1.0, 0.0]), 0.42, inliers=9000)) is None
+        True
+        >>> floor_problem(Plane(np.array([0.0, -1.0, 0.0]), 411.5, inliers=9000))
+        'the camera would be 411.500 m above it (allowed 0.05 to 3 m: is the depth in mm?)'
+    """
+    lo, hi = FLOOR_HEIGHT_RANGE
+    if not lo <= plane.offset <= hi:
+        return (f"the camera would be {plane.offset:.3f} m above it (allowed {lo:g} to "
+                f"{hi:g} m: is the depth in mm?)")
+    if plane.inliers < MIN_FLOOR_POINTS:
+        return f"it holds {plane.inliers} points (at least {MIN_FLOOR_POINTS} needed)"
+    return None
+
+
+def _angle_apart(a: float, b: float) -> float:
+    """|a - b| for angles in radians, wrapped into [0, pi]."""
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
 @dataclass(frozen=True)
 class MountCheck:
     """A recorded camera mount checked against the floor seen in depth.
@@ -184,8 +220,9 @@ class MountCheck:
     Attributes:
         verdict: ``agrees`` (the recorded mount puts the floor within ``tolerance``),
             ``corrected`` (it does not; the floor's height, pitch and roll are used), or
-            ``not_floor`` (the plane found is too far from the recorded mount, or holds too
-            few points, to be the floor: the recorded mount is kept).
+            ``not_floor`` (the plane found is too far from the recorded mount, holds too
+            few points, or is no floor by :func:`floor_problem`: the recorded mount is
+            kept).
         T_base_cam: the mount to use.
         recorded: (height m, pitch rad, roll rad) of the recorded mount.
         floor: the same, from the floor plane (:func:`mount_from_plane`).
@@ -224,8 +261,9 @@ def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: f
 
     The floor is fitted (:func:`fit_floor_plane`, normal within 45° of the recorded
     mount's up); a plane whose height differs from the recorded one by more than
-    ``max_height_change`` or whose pitch or roll by more than ``max_tilt_change_deg``, or
-    that holds less than ``min_share`` of the valid points, is not taken as the floor.
+    ``max_height_change`` or whose pitch or roll by more than ``max_tilt_change_deg``, that
+    holds less than ``min_share`` of the valid points, or that :func:`floor_problem`
+    rejects, is not taken as the floor.
 
     Args:
         T_base_cam: the recorded mount (optical frame -> base, floor z = 0).
@@ -267,9 +305,10 @@ def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: f
     offset = float(np.percentile(np.abs(z), 90)) if len(z) else float("inf")
     share = len(on) / max(len(p), 1)
     tilt = math.radians(max_tilt_change_deg)
-    credible = (share >= min_share and abs(floor[0] - recorded[0]) <= max_height_change
-                and abs(floor[1] - recorded[1]) <= tilt
-                and abs(floor[2] - recorded[2]) <= tilt)
+    credible = (share >= min_share and floor_problem(plane) is None
+                and abs(floor[0] - recorded[0]) <= max_height_change
+                and _angle_apart(floor[1], recorded[1]) <= tilt
+                and _angle_apart(floor[2], recorded[2]) <= tilt)
     if offset <= tolerance:
         verdict, T = "agrees", T_base_cam
     elif credible:

@@ -184,4 +184,7 @@ def load_local_transform(path: str | Path) -> Transform | None:
     R = T[:, :3]
     if not np.all(np.isfinite(T)) or not np.allclose(R @ R.T, np.eye(3), atol=1e-3):
         raise ConfigError(f"{path}: key 'local_transform': the 3x3 part is not a rotation")
+    if np.linalg.det(R) < 0:
+        raise ConfigError(f"{path}: key 'local_transform': the 3x3 part is a reflection "
+                          "(determinant -1), not a rotation")
     return Transform(R, T[:, 3])

@@ -34,9 +34,11 @@ def read_yolo(path: str | Path, width: int, height: int) -> list[LabelBox]:
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")       # a byte-order mark is allowed
     except OSError as err:
         raise LabelError(f"{path}: cannot read the label file ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise LabelError(f"{path}: not a UTF-8 text file") from None
     boxes = []
     for n, line in enumerate(text.splitlines(), start=1):
         parts = line.split()
@@ -68,11 +70,15 @@ def read_coco(path: str | Path) -> dict[str, list[LabelBox]]:
     """
     path = Path(path)
     try:
-        data: Any = json.loads(path.read_text())
+        data: Any = json.loads(path.read_text(encoding="utf-8-sig"))
     except OSError as err:
         raise LabelError(f"{path}: cannot read the COCO file ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise LabelError(f"{path}: not a UTF-8 text file") from None
     except json.JSONDecodeError as err:
         raise LabelError(f"{path}:{err.lineno}: not JSON ({err.msg})") from None
+    except RecursionError:
+        raise LabelError(f"{path}: JSON nested too deeply") from None
     if not isinstance(data, dict) or not isinstance(data.get("images"), list) \
             or not isinstance(data.get("annotations"), list):
         raise LabelError(f"{path}: a COCO file needs 'images' and 'annotations' lists")
@@ -81,21 +87,30 @@ def read_coco(path: str | Path) -> dict[str, list[LabelBox]]:
     for i, im in enumerate(data["images"]):
         if not isinstance(im, dict) or "id" not in im or "file_name" not in im:
             raise LabelError(f"{path}: images[{i}] needs 'id' and 'file_name'")
-        name = Path(str(im["file_name"])).name
+        if not isinstance(im["id"], int | str) or isinstance(im["id"], bool):
+            raise LabelError(f"{path}: images[{i}]: id must be a number or a string, got "
+                             f"{im['id']!r}")
+        if not isinstance(im["file_name"], str) or not Path(im["file_name"]).name:
+            raise LabelError(f"{path}: images[{i}]: file_name must be a file name, got "
+                             f"{im['file_name']!r}")
+        if im["id"] in names:
+            raise LabelError(f"{path}: images[{i}]: id {im['id']!r} is used twice")
+        name = Path(im["file_name"]).name
         names[im["id"]] = name
         out.setdefault(name, [])
     for i, ann in enumerate(data["annotations"]):
         where = f"{path}: annotations[{i}]"
         if not isinstance(ann, dict) or "image_id" not in ann or "bbox" not in ann:
             raise LabelError(f"{where} needs 'image_id' and 'bbox'")
-        if ann["image_id"] not in names:
+        if not isinstance(ann["image_id"], int | str) or ann["image_id"] not in names:
             raise LabelError(f"{where}: image_id {ann['image_id']!r} is not in 'images'")
         bbox = ann["bbox"]
         ok = isinstance(bbox, list) and len(bbox) == 4 and all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in bbox)
+            isinstance(v, int | float) and not isinstance(v, bool) and abs(v) < 1e9
+            and math.isfinite(v) for v in bbox)
         if not ok or bbox[2] <= 0 or bbox[3] <= 0:
-            raise LabelError(f"{where}: bbox must be [x, y, w, h] with w, h > 0, got {bbox!r}")
+            raise LabelError(f"{where}: bbox must be [x, y, w, h] with w, h > 0 (pixels, "
+                             f"under 1e9), got {str(bbox)[:80]}")
         x, y, w, h = (float(v) for v in bbox)
         cls = ann.get("category_id", 0)
         out[names[ann["image_id"]]].append(
