@@ -101,6 +101,7 @@ class _Detector:
         self.counted = Counted()
         self.lock = threading.Lock()
         self.last_depth = 0.0           # wall time of the last depth message
+        self.first_rgb: float | None = None     # wall time of the first colour image
         self.said: set[str] = set()
         self.shown: set[int] = set()
         self.images = 0
@@ -153,9 +154,14 @@ class _Detector:
         self.handle(rgb, depth, info)
 
     def on_rgb(self, rgb: Any, info: CameraInfoMsg) -> None:
-        if self.use_depth == "true" or (self.use_depth == "auto"
-                                        and time.monotonic() - self.last_depth < 1.0):
-            return                     # depth is coming: the RGB-D path handles the frame
+        now = time.monotonic()
+        if self.first_rgb is None:
+            self.first_rgb = now
+        # Auto: RGB only once a second of images has come without depth (at the start, the
+        # first depth image may come a little after the first colour images).
+        if self.use_depth == "true" or (self.use_depth == "auto" and
+                                        now - max(self.last_depth, self.first_rgb) < 1.0):
+            return                     # depth is (or may be) coming: the RGB-D path has it
         if "rgb_only" not in self.said:
             self.said.add("rgb_only")
             rospy.loginfo("%s: no depth on %s: placing items on the floor plane from the "
