@@ -165,3 +165,5 @@ def test_demo_writes_the_garbage_outputs(capsys, tmp_path):
                 "grid_recall", "grid_precision"} <= set(metrics[pipeline])
     assert list((out / "frames").glob("*_floor.png"))
     assert "floor" in stdout and "thesis" in stdout
+    check = metrics["run"]["mount_check"]["floor"]     # the simulated mount is exact
+    assert check["verdict"] == "agrees" and check["frames_seen"] == 5, check

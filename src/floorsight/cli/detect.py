@@ -89,12 +89,9 @@ def parse_hfov(deg: float) -> float:
 
 
 def _depth_points(cam: CameraInfo, depth: np.ndarray) -> np.ndarray:
-    import numpy as np
+    from floorsight.geometry.camera import depth_cloud
 
-    from floorsight.geometry.camera import deproject
-
-    v, u = np.mgrid[0 : depth.shape[0], 0 : depth.shape[1]]
-    return deproject(cam, u, v, depth).reshape(-1, 3)
+    return depth_cloud(cam, depth)
 
 
 def _mount_check_line(check: dict[str, Any]) -> str:
@@ -164,7 +161,7 @@ def detect_garbage(
     from floorsight.viz.draw import draw_detections
 
     gp = GarbagePipeline(pipeline, load_garbage_params(params) if params else None,
-                         map_frame="base_footprint")
+                         map_frame="base_footprint", check_mount=False)  # checked below
     profile = None
     if robot is not None:
         if robot not in ROBOTS:

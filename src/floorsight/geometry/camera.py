@@ -123,6 +123,28 @@ def pixel_rays(cam: CameraInfo, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.stack([xn, yn, np.ones_like(xn)], axis=-1)
 
 
+def depth_cloud(cam: CameraInfo, depth: np.ndarray, step: int = 1) -> np.ndarray:
+    """The 3-D points of a registered z-depth image, the lens distortion undone.
+
+    Args:
+        cam: the camera model of the depth image's pixels.
+        depth: z-depth in metres (NaN where invalid), ``cam``'s size.
+        step: every ``step``-th pixel in each direction.
+
+    Returns:
+        N x 3 points in the optical frame (metres), NaN where the depth is invalid.
+
+    Example:
+        >>> cam = CameraInfo.from_fov(8, 6, np.deg2rad(90))
+        >>> pts = depth_cloud(cam, np.full((6, 8), 2.0, np.float32), step=2)
+        >>> pts.shape, float(pts[:, 2].min())
+        ((12, 3), 2.0)
+    """
+    v, u = np.mgrid[0 : depth.shape[0] : step, 0 : depth.shape[1] : step]
+    rays = pixel_rays(cam, u.astype(np.float64), v.astype(np.float64))
+    return (rays * np.asarray(depth, np.float64)[::step, ::step, None]).reshape(-1, 3)
+
+
 def floor_ray_scale(dir_z: np.ndarray, origin_z: float, floor_z: float = 0.0) -> np.ndarray:
     """The one floor-ray routine: how far along rays (``origin + s * dir``) from a camera at
     height ``origin_z`` the floor plane ``z = floor_z`` lies, given the rays' z components;

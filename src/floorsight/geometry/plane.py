@@ -316,3 +316,31 @@ def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: f
     else:
         verdict, T = "not_floor", T_base_cam
     return MountCheck(verdict, T, recorded, floor, offset, share, plane)
+
+
+def adjust_mount(T_base_cam: Transform, height: float = 0.0, pitch: float = 0.0,
+                 roll: float = 0.0) -> Transform:
+    """A camera mount raised and tilted, its forward/left position and yaw kept.
+
+    Args:
+        T_base_cam: the mount (optical frame -> base).
+        height: metres to add to its height.
+        pitch: radians to add to its pitch (REP-103: positive pitch looks down).
+        roll: radians to add to its roll.
+
+    Returns:
+        The adjusted mount.
+
+    Example:
+        >>> from floorsight.geometry.transform import rpy_to_matrix
+        >>> T = Transform(rpy_to_matrix(0, 0.3, 0) @ R_LINK_OPTICAL, [0.1, 0.0, 0.5])
+        >>> h, p, r = mount_from_transform(adjust_mount(T, -0.02, 0.01, 0.0))
+        >>> round(h, 3), round(p, 3), round(r, 3) + 0.0
+        (0.48, 0.31, 0.0)
+    """
+    from floorsight.geometry.transform import matrix_to_rpy, rpy_to_matrix
+
+    h0, p0, r0 = mount_from_transform(T_base_cam)
+    _, _, yaw = matrix_to_rpy(T_base_cam.R @ R_LINK_OPTICAL.T)
+    R = rpy_to_matrix(r0 + roll, p0 + pitch, yaw) @ R_LINK_OPTICAL
+    return Transform(R, np.array([T_base_cam.t[0], T_base_cam.t[1], h0 + height]))

@@ -28,17 +28,23 @@ from __future__ import annotations
 import logging
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from floorsight.errors import FloorsightError, InvalidImageError, InvalidParameterError
+from floorsight.geometry.camera import depth_cloud
+from floorsight.geometry.plane import (
+    MountCheck,
+    adjust_mount,
+    check_mount_on_floor,
+)
 from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, rpy_to_matrix
 from floorsight.mapping.garbage_map import GarbageItem, GarbageMap
 from floorsight.mapping.localise import Detection, localise
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline.params import GarbageParams
-from floorsight.types import Frame
+from floorsight.types import CameraInfo, Frame
 from floorsight.vision.garbage import (
     PIPELINES,
     Candidate,
@@ -99,6 +105,89 @@ def mount_from_height_pitch(height: float, pitch: float, roll: float = 0.0, x: f
             raise InvalidParameterError(f"mount {name} {v}: must be a finite number")
     R = rpy_to_matrix(roll, pitch, yaw) @ R_LINK_OPTICAL
     return check_mount(Transform(R, np.array([x, y, height])))
+
+
+class MountChecker:
+    """The camera mount checked against the floor in the first frames with depth, once a
+    run: each of them is checked (:func:`~floorsight.geometry.plane.check_mount_on_floor`)
+    and used with its own verdict's mount; after ``frames`` verdicts that saw the floor
+    (``agrees`` or ``corrected``), the median of the corrections (height, pitch, roll) is
+    applied to every later frame's mount when most of them were ``corrected``, else none.
+    Frames that do not see the floor (``not_floor``, no plane) keep their mount and do not
+    count; after ``attempts`` frames without a decision it stops looking.
+
+    Example:
+        >>> from floorsight.geometry.camera import floor_depth
+        >>> cam = CameraInfo.from_fov(80, 60, np.deg2rad(80))
+        >>> true = mount_from_height_pitch(0.40, np.deg2rad(20))
+        >>> depth = floor_depth(cam, true)
+        >>> checker = MountChecker(frames=3)
+        >>> recorded = mount_from_height_pitch(0.42, np.deg2rad(20))    # 2 cm too high
+        >>> for _ in range(3):
+        ...     used = checker.mount(recorded, cam, depth)
+        >>> checker.verdict, round(float(checker.mount(recorded, cam, depth).t[2]), 3)
+        ('corrected', 0.4)
+    """
+
+    def __init__(self, frames: int = 5, attempts: int = 50, step: int = 2) -> None:
+        self.frames, self.attempts, self.step = frames, attempts, step
+        self.checks: list[MountCheck] = []
+        self.tried = 0
+        self.verdict: str | None = None     # None while checking; agrees/corrected/unknown
+        self.correction = (0.0, 0.0, 0.0)   # height (m), pitch, roll (rad)
+
+    def mount(self, T_base_cam: Transform, cam: CameraInfo, depth: np.ndarray) -> Transform:
+        """The mount to use for one frame with depth.
+
+        Args:
+            T_base_cam: the frame's recorded mount.
+            cam: the camera model of the depth image.
+            depth: the frame's registered depth (metres, NaN invalid).
+
+        Returns:
+            The recorded mount, or the corrected one.
+        """
+        if self.verdict is not None:
+            return adjust_mount(T_base_cam, *self.correction) if self.verdict == "corrected" \
+                else T_base_cam
+        self.tried += 1
+        try:
+            check = check_mount_on_floor(T_base_cam, depth_cloud(cam, depth, self.step))
+        except InvalidParameterError:
+            check = None                        # no floor in view
+        if check is not None and check.verdict in ("agrees", "corrected"):
+            self.checks.append(check)
+        if len(self.checks) >= self.frames:
+            self._decide()
+        elif self.tried >= self.attempts:
+            self.verdict = "unknown"
+            log.warning("camera mount: the floor was seen in %d of %d frames with depth; "
+                        "the mount is not checked", len(self.checks), self.tried)
+        if check is not None and check.verdict == "corrected":
+            return check.T_base_cam
+        return T_base_cam
+
+    def _decide(self) -> None:
+        fixed = [c for c in self.checks if c.verdict == "corrected"]
+        if 2 * len(fixed) <= len(self.checks):
+            self.verdict = "agrees"
+            log.info("camera mount checked against the floor in %d frames: it agrees",
+                     len(self.checks))
+            return
+        delta = np.median([np.subtract(c.floor, c.recorded) for c in fixed], axis=0)
+        self.correction = (float(delta[0]), float(delta[1]), float(delta[2]))
+        self.verdict = "corrected"
+        log.warning("camera mount checked against the floor in %d frames: corrected by "
+                    "%+.1f cm in height, %+.2f deg pitch, %+.2f deg roll", len(self.checks),
+                    100 * delta[0], math.degrees(delta[1]), math.degrees(delta[2]))
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly summary."""
+        return {"verdict": self.verdict or "checking", "frames_seen": len(self.checks),
+                "frames_tried": self.tried,
+                "height_m": round(self.correction[0], 4),
+                "pitch_deg": round(math.degrees(self.correction[1]), 3) + 0.0,
+                "roll_deg": round(math.degrees(self.correction[2]), 3) + 0.0}
 
 
 @dataclass(frozen=True)
@@ -164,6 +253,10 @@ class GarbagePipeline:
         grid: an occupancy grid; detections in occupied cells (shelves) are rejected.
         use_depth: False ignores depth (localise on the floor plane from the mount).
         map_frame: the frame the garbage map is kept in.
+        check_mount: with depth, check the mount against the floor seen in the first
+            frames (:class:`MountChecker`) and correct it when it puts the floor more than
+            1 cm off (a URDF or hand-measured mount rarely is exact to the 2 cm that tell
+            litter from floor).
 
     Raises:
         InvalidParameterError: an unknown pipeline name.
@@ -171,7 +264,7 @@ class GarbagePipeline:
 
     def __init__(self, name: str = "floor", params: GarbageParams | None = None,
                  grid: OccupancyGrid | None = None, use_depth: bool = True,
-                 map_frame: str = "map") -> None:
+                 map_frame: str = "map", check_mount: bool = True) -> None:
         if name not in PIPELINES:
             raise InvalidParameterError(
                 f"pipeline {name!r} is not known; allowed: {', '.join(PIPELINES)}")
@@ -181,6 +274,7 @@ class GarbagePipeline:
             raise InvalidParameterError("params must be a GarbageParams")
         self.map = GarbageMap(self.params.map, grid, frame_id=map_frame)
         self.use_depth = use_depth
+        self.mount_checker = MountChecker() if check_mount and name == "floor" else None
         self.frames = 0
         self.skipped: Counter[str] = Counter()
 
@@ -211,6 +305,16 @@ class GarbagePipeline:
             The frame's result, or None (and a counted skip) when the frame is unusable.
         """
         self.frames += 1
+        f = posed.frame
+        if (self.mount_checker is not None and self.use_depth and f.depth is not None
+                and posed.T_base_cam is not None):
+            try:
+                T = self.mount_checker.mount(check_mount(posed.T_base_cam), f.camera_info,
+                                             f.depth)
+            except FloorsightError as err:
+                self._skip("bad_frame", posed.stamp_ns, err)
+                return None
+            posed = replace(posed, T_base_cam=T)
         try:
             seg = self.segment(posed, keep_steps)
         except FloorsightError as err:
@@ -218,7 +322,6 @@ class GarbagePipeline:
             return None
         if posed.T_base_cam is None:
             return FrameResult(posed.stamp_ns, seg, [], localised=False)
-        f = posed.frame
         dets = localise(seg.candidates, f.camera_info, posed.T_base_cam, posed.T_map_base,
                         f.stamp_ns, f.depth if self.use_depth else None,
                         frame_id=posed.map_frame, params=self.params.floor)

@@ -15,9 +15,11 @@ Private parameters: ``~pipeline`` (floor|thesis), ``~map_frame``, ``~base_frame`
 ``~transport`` (raw|compressed, for colour; depth follows: ``compressedDepth``),
 ``~use_depth`` (auto|true|false), ``~params_file`` (a YAML file of thresholds),
 ``~floor/NAME``, ``~thesis/NAME``, ``~map/NAME`` (single thresholds, e.g.
-``_floor/bright_contrast:=35``), ``~use_map`` (true: use the ``map`` topic), ``~out`` (a
-folder: the results files are written there on shutdown, as ``floorsight process`` writes
-them).
+``_floor/bright_contrast:=35``), ``~use_map`` (true: use the ``map`` topic),
+``~check_mount`` (true: with depth, the camera mount from TF is checked against the floor
+in the first frames and corrected for the run when it puts the floor over 1 cm off),
+``~out`` (a folder: the results files are written there on shutdown, as ``floorsight
+process`` writes them).
 """
 
 from __future__ import annotations
@@ -84,7 +86,8 @@ class _Detector:
         self.map_frame = str(param("map_frame", "map"))
         self.base_frame = str(param("base_frame", "base_footprint"))
         self.gp = GarbagePipeline(str(param("pipeline", "floor")), node_params(),
-                                  map_frame=self.map_frame)
+                                  map_frame=self.map_frame,
+                                  check_mount=bool(param("check_mount", True)))
         self.run = GarbageRun({self.gp.name: self.gp})
         self.use_depth = str(param("use_depth", "auto")).lower()
         if self.use_depth not in ("auto", "true", "false"):
@@ -241,7 +244,9 @@ class _Detector:
         return {"frames": self.run.frames, "items": len(self.gp.map.items()),
                 "skipped_frames": dict(self.gp.skipped), "bad_messages": dict(self.counted.bad),
                 "images": self.images, "camera_infos": self.infos, "map": self.map_info,
-                "rejected_in_map": self.gp.map.rejected_occupied}
+                "rejected_in_map": self.gp.map.rejected_occupied,
+                "mount_check": None if self.gp.mount_checker is None
+                else self.gp.mount_checker.to_dict()}
 
     def publish_diagnostics(self, _event: Any) -> None:
         """``~diagnostics`` (JSON in a std_msgs/String) and a debug log line."""

@@ -140,6 +140,8 @@ def write_results(out: Path, run: GarbageRun, truth: np.ndarray | None = None,
             "items": len(items),
             "true_items": None if truth is None else len(truth),
             "skipped_frames": {n: dict(gp.skipped) for n, gp in run.pipelines.items()},
+            "mount_check": {n: gp.mount_checker.to_dict() for n, gp in run.pipelines.items()
+                            if gp.mount_checker is not None and gp.mount_checker.tried},
             "route_length_m": route.length_m,
             **(run_info or {}),
         },
