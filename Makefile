@@ -36,9 +36,10 @@ lint: $(VENV)/.dev
 typecheck: $(VENV)/.dev
 	$(BIN)/mypy
 
-# The fast lane for the edit-test loop: everything but the closed-loop and ROS runs.
+# The fast lane for the edit-test loop: everything but the closed-loop and ROS runs and the
+# slow repetitions.
 unit: $(VENV)/.dev
-	$(BIN)/pytest -q -m "not integration"
+	$(BIN)/pytest -q -m "not integration and not slow"
 
 # Everything CI runs: lint (ruff + the layer contract), mypy, every test.
 test: lint typecheck

@@ -195,6 +195,7 @@ def test_a_path_that_is_not_quite_straight_does_not_hide_a_still_item():
     assert len(gm.items()) == 1
 
 
+@pytest.mark.slow
 def test_the_cameras_rate_does_not_change_what_is_confirmed():
     """The same 1.6 m drive at 0.3 m/s filmed at 7.5, 15, 30 and 60 Hz: each floor-plane
     sighting counts for the camera's travel since the map's previous frame (in

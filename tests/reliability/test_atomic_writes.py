@@ -132,7 +132,8 @@ def test_kill_9_during_writes_leaves_every_previous_file_complete(tmp_path):
 
 # One round writes five files with two fsyncs each (the file, then its folder); the 11th,
 # 13th … 19th fsync are those of the second round's files, before their rename.
-@pytest.mark.parametrize("pause_at", [11, 13, 15, 17, 19])
+@pytest.mark.parametrize("pause_at", [15] + [pytest.param(n, marks=pytest.mark.slow)
+                                             for n in (11, 13, 17, 19)])
 def test_kill_9_inside_a_write_keeps_the_previous_version(tmp_path, pause_at):
     p = subprocess.Popen([sys.executable, "-c", WRITER, str(tmp_path), str(pause_at)],
                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
