@@ -119,8 +119,9 @@ def test_depth_that_shows_no_floor_never_gives_a_mount(capsys, tmp_path):
 
     calib = (RTAB / "calib" / "17.yaml").read_text()
     (tmp_path / "cam.yaml").write_text(calib[: calib.index("local_transform")])
-    ceiling = np.zeros((480, 640), np.float32)
-    ceiling[:120] = 1.0                       # something 1 m ahead at the top, nothing else
+    ceiling = np.full((480, 640), np.nan, np.float32)       # a ceiling 1 m above, no floor
+    rows = np.arange(200)[:, None] - 239.5                   # pixel rows above the centre
+    ceiling[:200] = np.broadcast_to(-1.0 / (rows / 525.0), (200, 640))
     write_depth_png(tmp_path / "ceiling.png", ceiling)
     import cv2
 

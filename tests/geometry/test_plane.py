@@ -204,8 +204,14 @@ def test_a_floor_is_below_the_camera_at_a_robots_height_and_holds_enough_points(
     rng = np.random.default_rng(0)
     ceiling = np.stack([rng.uniform(-1, 1, 400), np.full(400, -1.0),
                         rng.uniform(1, 4, 400)], axis=1)        # 1 m above a level camera
-    with pytest.raises(InvalidParameterError, match="above the camera"):
+    with pytest.raises(InvalidParameterError, match="no plane"):   # a ceiling is none
         fit_floor_plane(ceiling)
-    few = ceiling[:3] * [1, -1, 1]                               # three floor points
-    check = check_mount_on_floor(mount(0.9, 0.0), few)
-    assert check.verdict == "not_floor" and check.T_base_cam is not None
+    floor = ceiling[:150] * [1, -1, 1]                          # 150 floor points 1 m down
+    plane = fit_floor_plane(np.concatenate([ceiling, floor]))   # the larger ceiling beside
+    assert plane.offset == pytest.approx(1.0) and plane.normal[1] < -0.99
+    few = ceiling[:40] * [1, -1, 1]                  # 40 points of a floor 1 m down
+    for recorded in (1.0, 0.97):                     # agreeing or not: too few to say
+        check = check_mount_on_floor(mount(recorded, 0.0), few)
+        assert check.verdict == "not_floor", check.to_dict()
+    assert check_mount_on_floor(mount(0.97, 0.0), np.tile(few, (20, 1))).verdict == \
+        "corrected"                                  # 800 points: enough

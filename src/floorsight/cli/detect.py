@@ -205,8 +205,10 @@ def detect_garbage(
                 fit_floor = guessed = True   # no mount given: the floor in depth beats a guess
     mount_check: dict[str, object] | None = None
     if fit_floor and d is not None and cam is not None and T_base_cam is not None:
+        up = None if guessed else T_base_cam.R.T @ np.array([0.0, 0.0, 1.0])
         try:
-            plane = fit_floor_plane(_depth_points(cam, d))
+            plane = (fit_floor_plane(_depth_points(cam, d)) if up is None
+                     else fit_floor_plane(_depth_points(cam, d), up=up))
             problem = floor_problem(plane)
         except InvalidParameterError as e:
             problem = str(e)

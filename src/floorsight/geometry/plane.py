@@ -109,6 +109,8 @@ def fit_floor_plane(points: np.ndarray, threshold: float = 0.02, iterations: int
         if n @ up_u < cos_tilt:
             continue
         off = -float(n @ a)
+        if off <= 0:
+            continue                        # above the camera: a ceiling, not a floor
         count = int(np.count_nonzero(np.abs(p @ n + off) < threshold))
         if count > best_count:
             best_n, best_off, best_count = n, off, count
@@ -309,7 +311,9 @@ def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: f
                 and abs(floor[0] - recorded[0]) <= max_height_change
                 and _angle_apart(floor[1], recorded[1]) <= tilt
                 and _angle_apart(floor[2], recorded[2]) <= tilt)
-    if offset <= tolerance:
+    if not credible and (share < min_share or floor_problem(plane) is not None):
+        verdict, T = "not_floor", T_base_cam        # too little of a floor to say anything
+    elif offset <= tolerance:
         verdict, T = "agrees", T_base_cam
     elif credible:
         verdict, T = "corrected", mount_on_plane(T_base_cam, plane)

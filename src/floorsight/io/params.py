@@ -27,3 +27,26 @@ def load_garbage_params(path: str | Path) -> GarbageParams:
     doc = read_yaml_mapping(path, "parameter file",
                             "a mapping with sections floor, thesis and/or map")
     return garbage_params_from_dict(doc, str(path))
+
+
+def parse_flag(value: object, name: str) -> bool:
+    """A yes/no parameter as ROS gives it: a bool, or the strings true/false (any case),
+    1/0, yes/no, on/off.
+
+    Raises:
+        ConfigError: anything else, naming the parameter.
+
+    Example:
+        >>> parse_flag("False", "check_mount"), parse_flag(True, "use_map")
+        (False, True)
+    """
+    from floorsight.errors import ConfigError
+
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text in ("true", "1", "yes", "on"):
+        return True
+    if text in ("false", "0", "no", "off"):
+        return False
+    raise ConfigError(f"{name} = {value!r}: allowed true or false")

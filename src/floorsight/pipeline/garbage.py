@@ -38,6 +38,7 @@ from floorsight.geometry.plane import (
     MountCheck,
     adjust_mount,
     check_mount_on_floor,
+    mount_from_transform,
 )
 from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, rpy_to_matrix
 from floorsight.mapping.garbage_map import GarbageItem, GarbageMap
@@ -108,48 +109,59 @@ def mount_from_height_pitch(height: float, pitch: float, roll: float = 0.0, x: f
 
 
 class MountChecker:
-    """The camera mount checked against the floor in the first frames with depth, once a
-    run: each of them is checked (:func:`~floorsight.geometry.plane.check_mount_on_floor`)
-    and used with its own verdict's mount; after ``frames`` verdicts that saw the floor
-    (``agrees`` or ``corrected``), the median of the corrections (height, pitch, roll) is
-    applied to every later frame's mount when most of them were ``corrected``, else none.
-    Frames that do not see the floor (``not_floor``, no plane) keep their mount and do not
-    count; after ``attempts`` frames without a decision it stops looking.
+    """The camera mount checked against the floor once a run, in frames with depth at least
+    ``spacing_s`` apart: each is checked (:func:`~floorsight.geometry.plane.check_mount_on_floor`)
+    and used with its own verdict's mount; after ``frames`` checks that saw the floor
+    (``agrees`` or ``corrected``), the median of all their corrections (height, pitch,
+    roll; angles wrapped) is applied to later frames when most were ``corrected``, else
+    none. A later frame gets the correction only while its camera frame and mount are the
+    ones checked (within 2 cm and 2 degrees; a tilt joint or another robot's bag is not
+    corrected). Frames that do not show the floor do not count; after ``attempts``
+    checks without a decision it stops looking.
 
     Example:
         >>> from floorsight.geometry.camera import floor_depth
-        >>> cam = CameraInfo.from_fov(80, 60, np.deg2rad(80))
+        >>> cam = CameraInfo.from_fov(160, 120, np.deg2rad(80))
         >>> true = mount_from_height_pitch(0.40, np.deg2rad(20))
         >>> depth = floor_depth(cam, true)
         >>> checker = MountChecker(frames=3)
         >>> recorded = mount_from_height_pitch(0.42, np.deg2rad(20))    # 2 cm too high
-        >>> for _ in range(3):
-        ...     used = checker.mount(recorded, cam, depth)
-        >>> checker.verdict, round(float(checker.mount(recorded, cam, depth).t[2]), 3)
+        >>> for k in range(3):
+        ...     used = checker.mount(recorded, cam, depth, stamp_ns=k * 10**9)
+        >>> checker.verdict, round(float(checker.mount(recorded, cam, depth, 4 * 10**9).t[2]), 3)
         ('corrected', 0.4)
     """
 
-    def __init__(self, frames: int = 5, attempts: int = 50, step: int = 2) -> None:
+    def __init__(self, frames: int = 5, attempts: int = 60, spacing_s: float = 0.5,
+                 step: int = 4) -> None:
         self.frames, self.attempts, self.step = frames, attempts, step
+        self.spacing_ns = int(spacing_s * 1e9)
         self.checks: list[MountCheck] = []
         self.tried = 0
         self.verdict: str | None = None     # None while checking; agrees/corrected/unknown
         self.correction = (0.0, 0.0, 0.0)   # height (m), pitch, roll (rad)
+        self._last_ns: int | None = None
+        self._checked: tuple[str, tuple[float, float, float]] | None = None
+        self._said_other = False
 
-    def mount(self, T_base_cam: Transform, cam: CameraInfo, depth: np.ndarray) -> Transform:
+    def mount(self, T_base_cam: Transform, cam: CameraInfo, depth: np.ndarray,
+              stamp_ns: int = 0) -> Transform:
         """The mount to use for one frame with depth.
 
         Args:
             T_base_cam: the frame's recorded mount.
             cam: the camera model of the depth image.
-            depth: the frame's registered depth (metres, NaN invalid).
+            depth: the frame's registered depth (metres, NaN invalid), ``cam``'s size.
+            stamp_ns: the frame's stamp (checks are ``spacing_s`` apart).
 
         Returns:
             The recorded mount, or the corrected one.
         """
         if self.verdict is not None:
-            return adjust_mount(T_base_cam, *self.correction) if self.verdict == "corrected" \
-                else T_base_cam
+            return self._corrected(T_base_cam, cam.frame_id)
+        if self._last_ns is not None and 0 <= stamp_ns - self._last_ns < self.spacing_ns:
+            return T_base_cam
+        self._last_ns = stamp_ns
         self.tried += 1
         try:
             check = check_mount_on_floor(T_base_cam, depth_cloud(cam, depth, self.step))
@@ -157,24 +169,42 @@ class MountChecker:
             check = None                        # no floor in view
         if check is not None and check.verdict in ("agrees", "corrected"):
             self.checks.append(check)
+            self._checked = (cam.frame_id, check.recorded)
         if len(self.checks) >= self.frames:
             self._decide()
         elif self.tried >= self.attempts:
             self.verdict = "unknown"
-            log.warning("camera mount: the floor was seen in %d of %d frames with depth; "
-                        "the mount is not checked", len(self.checks), self.tried)
+            log.warning("camera mount: the floor was seen in %d of %d checked frames with "
+                        "depth; the mount is not checked", len(self.checks), self.tried)
         if check is not None and check.verdict == "corrected":
             return check.T_base_cam
         return T_base_cam
 
+    def _corrected(self, T_base_cam: Transform, frame_id: str) -> Transform:
+        if self.verdict != "corrected" or self._checked is None:
+            return T_base_cam
+        checked_id, (h, p, r) = self._checked
+        h1, p1, r1 = mount_from_transform(T_base_cam)
+        same = (frame_id == checked_id and abs(h1 - h) <= 0.02
+                and max(_angle_apart(p1, p), _angle_apart(r1, r)) <= math.radians(2.0))
+        if not same:
+            if not self._said_other:
+                self._said_other = True
+                log.warning("camera mount: frame %s's mount is not the one checked; it is "
+                            "used as it is", frame_id)
+            return T_base_cam
+        return adjust_mount(T_base_cam, *self.correction)
+
     def _decide(self) -> None:
-        fixed = [c for c in self.checks if c.verdict == "corrected"]
-        if 2 * len(fixed) <= len(self.checks):
+        fixed = sum(c.verdict == "corrected" for c in self.checks)
+        if 2 * fixed <= len(self.checks):
             self.verdict = "agrees"
             log.info("camera mount checked against the floor in %d frames: it agrees",
                      len(self.checks))
             return
-        delta = np.median([np.subtract(c.floor, c.recorded) for c in fixed], axis=0)
+        diffs = np.array([[c.floor[0] - c.recorded[0], _signed_angle(c.floor[1] - c.recorded[1]),
+                           _signed_angle(c.floor[2] - c.recorded[2])] for c in self.checks])
+        delta = np.median(diffs, axis=0)
         self.correction = (float(delta[0]), float(delta[1]), float(delta[2]))
         self.verdict = "corrected"
         log.warning("camera mount checked against the floor in %d frames: corrected by "
@@ -185,9 +215,18 @@ class MountChecker:
         """JSON-friendly summary."""
         return {"verdict": self.verdict or "checking", "frames_seen": len(self.checks),
                 "frames_tried": self.tried,
-                "height_m": round(self.correction[0], 4),
+                "height_m": round(self.correction[0], 4) + 0.0,
                 "pitch_deg": round(math.degrees(self.correction[1]), 3) + 0.0,
                 "roll_deg": round(math.degrees(self.correction[2]), 3) + 0.0}
+
+
+def _signed_angle(a: float) -> float:
+    """``a`` (radians) wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def _angle_apart(a: float, b: float) -> float:
+    return abs(_signed_angle(a - b))
 
 
 @dataclass(frozen=True)
@@ -307,10 +346,11 @@ class GarbagePipeline:
         self.frames += 1
         f = posed.frame
         if (self.mount_checker is not None and self.use_depth and f.depth is not None
-                and posed.T_base_cam is not None):
+                and posed.T_base_cam is not None and f.depth.shape == f.bgr.shape[:2]
+                and (f.camera_info.width, f.camera_info.height) == f.bgr.shape[1::-1]):
             try:
                 T = self.mount_checker.mount(check_mount(posed.T_base_cam), f.camera_info,
-                                             f.depth)
+                                             f.depth, f.stamp_ns)
             except FloorsightError as err:
                 self._skip("bad_frame", posed.stamp_ns, err)
                 return None

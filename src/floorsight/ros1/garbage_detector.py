@@ -17,7 +17,8 @@ Private parameters: ``~pipeline`` (floor|thesis), ``~map_frame``, ``~base_frame`
 ``~floor/NAME``, ``~thesis/NAME``, ``~map/NAME`` (single thresholds, e.g.
 ``_floor/bright_contrast:=35``), ``~use_map`` (true: use the ``map`` topic),
 ``~check_mount`` (true: with depth, the camera mount from TF is checked against the floor
-in the first frames and corrected for the run when it puts the floor over 1 cm off),
+in the first frames and corrected for the run when most of 5 checks put the floor over 1 cm
+off; :class:`~floorsight.pipeline.garbage.MountChecker`),
 ``~out`` (a folder: the results files are written there on shutdown, as ``floorsight
 process`` writes them).
 """
@@ -40,6 +41,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.io import msgconv
+from floorsight.io.params import parse_flag
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline import GarbageParams, GarbagePipeline, PosedFrame
 from floorsight.pipeline.params import SECTIONS, garbage_params_from_dict
@@ -87,7 +89,8 @@ class _Detector:
         self.base_frame = str(param("base_frame", "base_footprint"))
         self.gp = GarbagePipeline(str(param("pipeline", "floor")), node_params(),
                                   map_frame=self.map_frame,
-                                  check_mount=bool(param("check_mount", True)))
+                                  check_mount=parse_flag(param("check_mount", True),
+                                                         "~check_mount"))
         self.run = GarbageRun({self.gp.name: self.gp})
         self.use_depth = str(param("use_depth", "auto")).lower()
         if self.use_depth not in ("auto", "true", "false"):
@@ -109,7 +112,7 @@ class _Detector:
         self.shown: set[int] = set()
         self.images = 0
         self.infos = 0
-        self.use_map = bool(param("use_map", True))
+        self.use_map = parse_flag(param("use_map", True), "~use_map")
         self.map_info: str | None = None
         self._clear_markers()
 

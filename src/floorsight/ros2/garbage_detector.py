@@ -10,6 +10,9 @@ no depth has come for a second of image stamps (``-p use_depth:=auto``), said on
 log, and items are placed on the floor plane from the camera mount; ``use_depth:=false``
 forces it, ``true`` waits for depth. The occupancy map on ``/map`` (Nav2 map_server's,
 transient local; ``-p use_map:=false`` ignores it) drops detections in its occupied cells.
+With depth the mount from ``/tf_static`` is checked against the floor in the first frames
+and corrected for the run when most of them put the floor over 1 cm off (``-p
+check_mount:=false`` turns it off; ``~/state`` says ``mount=agrees|corrected|...``).
 
 Every frame goes through :func:`process_frame`, the one call into the garbage pipeline.
 ``-p record:=DIR`` keeps each processed frame (``frame_NNNNN.npz``) and, on shutdown, the
@@ -34,6 +37,7 @@ from floorsight.errors import ConfigError, FloorsightError, TransformLookupError
 from floorsight.geometry.frames import TransformTree
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
+from floorsight.io.params import parse_flag
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline import FrameResult, GarbagePipeline, PosedFrame
 from floorsight.ros2 import messages as msgs
@@ -47,19 +51,21 @@ log = logging.getLogger(__name__)
 KEEP = 30  # unmatched messages kept per stream
 
 
-def make_pipeline(pipeline: str, T_base_cam: Transform, map_frame: str = "map"
-                  ) -> GarbagePipeline:
+def make_pipeline(pipeline: str, T_base_cam: Transform, map_frame: str = "map",
+                  check_mount: bool = True) -> GarbagePipeline:
     """The garbage pipeline of the node.
 
     Args:
         pipeline: ``floor`` or ``thesis``.
         T_base_cam: the camera mount (optical frame -> base) from ``/tf_static``.
         map_frame: the frame the map is kept in.
+        check_mount: check the mount against the floor in depth once (see
+            :class:`~floorsight.pipeline.garbage.MountChecker`).
 
     Returns:
         The pipeline (the mount comes with each frame: :func:`process_frame`).
     """
-    return GarbagePipeline(pipeline, map_frame=map_frame)
+    return GarbagePipeline(pipeline, map_frame=map_frame, check_mount=check_mount)
 
 
 def process_frame(gp: GarbagePipeline, frame: Frame, T_map_base: Transform,
@@ -120,6 +126,7 @@ class _Detector:
         self.map_frame = str(p("map_frame", "map"))
         self.base_frame = str(p("base_frame", "base_footprint"))
         self.slop_ns = int(float(p("slop", 0.05)) * 1e9)
+        self.check_mount = parse_flag(p("check_mount", True), "check_mount")
         self.use_depth = str(p("use_depth", "auto")).lower()
         if self.use_depth not in ("auto", "true", "false"):
             raise ConfigError(f"use_depth = {self.use_depth!r}: allowed auto, true, false")
@@ -151,7 +158,7 @@ class _Detector:
             (tb3.CAMERA_INFO, msgs.CAMERA_INFO, self.info))
         for topic, msgtype, store in streams:
             tb3.subscription(node, topic, self._keep(store), msgtype)
-        if bool(p("use_map", True)):
+        if parse_flag(p("use_map", True), "use_map"):
             tb3.subscription(node, tb3.MAP, self.on_map)
         tb3.subscription(node, tb3.TF_TOPIC, self.on_tf)
         tb3.subscription(node, tb3.TF_STATIC, self.on_tf_static)
@@ -269,7 +276,8 @@ class _Detector:
             self._warn("camera", err)
             return "skip"
         if self.gp is None:
-            self.gp = make_pipeline(self.pipeline, self.T_base_cam, self.map_frame)
+            self.gp = make_pipeline(self.pipeline, self.T_base_cam, self.map_frame,
+                                    self.check_mount)
             self.gp.map.grid = self.grid
         if self.record is not None:
             save_frame(self.record / f"frame_{self.processed:05d}.npz", frame, T_mb,
@@ -284,7 +292,9 @@ class _Detector:
         items = self.gp.map.items()
         self.state.publish(msgs.string_msg(
             f"frames={self.processed} items={len(items)} map={self.map_info} "
-            f"rejected_in_map={self.gp.map.rejected_occupied} stamp={stamp}"))
+            f"rejected_in_map={self.gp.map.rejected_occupied} stamp={stamp}"
+            + ("" if self.gp.mount_checker is None
+               else f" mount={self.gp.mount_checker.to_dict()['verdict']}")))
         if result is None:
             return
         markers, poses = msgs.garbage_markers(items, self.map_frame, stamp)
