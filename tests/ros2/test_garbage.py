@@ -97,6 +97,8 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
     assert isinstance(state, idl.String)
     world_map = occupancy_from_world(load_world("supermarket_aisle"))
     assert f"map={world_map.width}x{world_map.height} " in state.data, state.data
+    # With depth the simulated (exact) mount is checked and agrees; without, not checked.
+    assert ("mount=agrees " in state.data) == with_depth, state.data
     assert procs.stop(detector) == 0, procs.logs()
 
     saved = json.loads((rec / "map.json").read_text())

@@ -292,9 +292,10 @@ class _Detector:
         items = self.gp.map.items()
         self.state.publish(msgs.string_msg(
             f"frames={self.processed} items={len(items)} map={self.map_info} "
-            f"rejected_in_map={self.gp.map.rejected_occupied} stamp={stamp}"
-            + ("" if self.gp.mount_checker is None
-               else f" mount={self.gp.mount_checker.to_dict()['verdict']}")))
+            f"rejected_in_map={self.gp.map.rejected_occupied} "
+            + ("" if self.gp.mount_checker is None or not self.gp.mount_checker.tried
+               else f"mount={self.gp.mount_checker.to_dict()['verdict']} ")
+            + f"stamp={stamp}"))
         if result is None:
             return
         markers, poses = msgs.garbage_markers(items, self.map_frame, stamp)
