@@ -145,6 +145,7 @@ def detect_garbage(
     import numpy as np
 
     from floorsight.geometry.plane import (
+        OPTICAL_UP,
         check_mount_on_floor,
         fit_floor_plane,
         floor_problem,
@@ -205,10 +206,10 @@ def detect_garbage(
                 fit_floor = guessed = True   # no mount given: the floor in depth beats a guess
     mount_check: dict[str, object] | None = None
     if fit_floor and d is not None and cam is not None and T_base_cam is not None:
-        up = None if guessed else T_base_cam.R.T @ np.array([0.0, 0.0, 1.0])
+        # Around the given mount's up; a guessed mount's is no better than a level camera's.
+        up = OPTICAL_UP if guessed else T_base_cam.R.T @ np.array([0.0, 0.0, 1.0])
         try:
-            plane = (fit_floor_plane(_depth_points(cam, d)) if up is None
-                     else fit_floor_plane(_depth_points(cam, d), up=up))
+            plane = fit_floor_plane(_depth_points(cam, d), up=up)
             problem = floor_problem(plane)
         except InvalidParameterError as e:
             problem = str(e)
