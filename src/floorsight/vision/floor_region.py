@@ -13,7 +13,9 @@ than the disc but leaves a straight wall-floor edge where it is: the filled regi
 *floor extent* (``hull``), and what is in the extent but not floor colour is a candidate. An
 item lying against a wall or baseboard is a notch that opens onto the wall: it is found by
 its contrast to the local background (brighter, darker or more coloured than the median of
-its surroundings) where its bottom edge touches the floor.
+its surroundings) where its bottom edge touches the floor. Such an item is found by its
+foot; its sides (vertical edges) are followed up to give its whole box
+(:func:`upright_top`), and parts of one thing (a can split by its print) are joined.
 
 Example:
     >>> import numpy as np, cv2
