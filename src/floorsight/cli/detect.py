@@ -13,10 +13,8 @@ from floorsight.cli.common import MAX_PIXELS_OPTION, console, out_dir, print_jso
 from floorsight.errors import InvalidImageError, InvalidParameterError
 
 if TYPE_CHECKING:
-    import numpy as np
 
     from floorsight.geometry.transform import Transform
-    from floorsight.types import CameraInfo
 
 ROBOTS = ("waffle", "waffle_pi", "d435_floor")
 DEFAULT_MOUNT = "0.12,0,0.45,0,35,0"      # the d435_floor robot's camera (x,y,z,r,p,y)
@@ -88,12 +86,6 @@ def parse_hfov(deg: float) -> float:
     return math.radians(deg)
 
 
-def _depth_points(cam: CameraInfo, depth: np.ndarray) -> np.ndarray:
-    from floorsight.geometry.camera import depth_cloud
-
-    return depth_cloud(cam, depth)
-
-
 def _mount_check_line(check: dict[str, Any]) -> str:
     """One line saying what the mount check found (see ``check_mount_on_floor``)."""
     if check["verdict"] == "no_floor":
@@ -144,11 +136,13 @@ def detect_garbage(
     """
     import numpy as np
 
+    from floorsight.geometry.camera import depth_cloud
     from floorsight.geometry.plane import (
         OPTICAL_UP,
         check_mount_on_floor,
         fit_floor_plane,
         floor_problem,
+        mount_dict,
         mount_from_plane,
         mount_on_plane,
     )
@@ -209,7 +203,7 @@ def detect_garbage(
         # Around the given mount's up; a guessed mount's is no better than a level camera's.
         up = OPTICAL_UP if guessed else T_base_cam.R.T @ np.array([0.0, 0.0, 1.0])
         try:
-            plane = fit_floor_plane(_depth_points(cam, d), up=up)
+            plane = fit_floor_plane(depth_cloud(cam, d), up=up)
             problem = floor_problem(plane)
         except InvalidParameterError as e:
             problem = str(e)
@@ -224,10 +218,7 @@ def detect_garbage(
         else:
             T_base_cam = mount_on_plane(T_base_cam, plane)
             h_, p_, r_ = mount_from_plane(plane)
-            mount_check = {"verdict": "from_floor",
-                           "floor": {"height_m": round(h_, 4),
-                                     "pitch_deg": round(math.degrees(p_), 3) + 0.0,
-                                     "roll_deg": round(math.degrees(r_), 3) + 0.0},
+            mount_check = {"verdict": "from_floor", "floor": mount_dict((h_, p_, r_)),
                            "rms_mm": round(1000 * plane.rms, 2)}
             if not as_json:
                 console.print(("no mount given: " if guessed else "")
@@ -236,7 +227,7 @@ def detect_garbage(
                               f"(RMS {1000 * plane.rms:.1f} mm)")
     elif fit_floor is None and d is not None and cam is not None and T_base_cam is not None:
         try:
-            check = check_mount_on_floor(T_base_cam, _depth_points(cam, d))
+            check = check_mount_on_floor(T_base_cam, depth_cloud(cam, d))
         except InvalidParameterError as e:     # no floor in the depth: nothing to check
             mount_check = {"verdict": "no_floor", "why": f"--depth {depth}: {e}"}
         else:

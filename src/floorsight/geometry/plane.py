@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from floorsight.errors import InvalidParameterError
-from floorsight.geometry.transform import R_LINK_OPTICAL, Transform
+from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, wrap_angle
 
 #: The optical frame's up direction for a camera mounted level (its y axis points down).
 OPTICAL_UP = np.array([0.0, -1.0, 0.0])
@@ -210,9 +210,16 @@ def floor_problem(plane: Plane) -> str | None:
     return None
 
 
-def _angle_apart(a: float, b: float) -> float:
-    """|a - b| for angles in radians, wrapped into [0, pi]."""
-    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+def mount_dict(hpr: tuple[float, float, float]) -> dict[str, float]:
+    """(height m, pitch rad, roll rad) as JSON: ``height_m``, ``pitch_deg``, ``roll_deg``.
+
+    Example:
+        >>> mount_dict((0.4289, -0.06, -0.0))
+        {'height_m': 0.4289, 'pitch_deg': -3.438, 'roll_deg': 0.0}
+    """
+    return {"height_m": round(hpr[0], 4) + 0.0,
+            "pitch_deg": round(math.degrees(hpr[1]), 3) + 0.0,      # never -0.0
+            "roll_deg": round(math.degrees(hpr[2]), 3) + 0.0}
 
 
 @dataclass(frozen=True)
@@ -244,13 +251,8 @@ class MountCheck:
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly summary (heights in m, angles in degrees)."""
-        def hpr(v: tuple[float, float, float]) -> dict[str, float]:
-            return {"height_m": round(v[0], 4),
-                    "pitch_deg": round(math.degrees(v[1]), 3) + 0.0,     # never -0.0
-                    "roll_deg": round(math.degrees(v[2]), 3) + 0.0}
-
-        return {"verdict": self.verdict, "recorded": hpr(self.recorded),
-                "floor": hpr(self.floor), "offset_m": round(self.offset_m, 4),
+        return {"verdict": self.verdict, "recorded": mount_dict(self.recorded),
+                "floor": mount_dict(self.floor), "offset_m": round(self.offset_m, 4),
                 "floor_share": round(self.floor_share, 3),
                 "rms_mm": round(1000 * self.plane.rms, 2)}
 
@@ -309,8 +311,8 @@ def check_mount_on_floor(T_base_cam: Transform, points: np.ndarray, tolerance: f
     tilt = math.radians(max_tilt_change_deg)
     credible = (share >= min_share and floor_problem(plane) is None
                 and abs(floor[0] - recorded[0]) <= max_height_change
-                and _angle_apart(floor[1], recorded[1]) <= tilt
-                and _angle_apart(floor[2], recorded[2]) <= tilt)
+                and abs(wrap_angle(floor[1] - recorded[1])) <= tilt
+                and abs(wrap_angle(floor[2] - recorded[2])) <= tilt)
     if not credible and (share < min_share or floor_problem(plane) is not None):
         verdict, T = "not_floor", T_base_cam        # too little of a floor to say anything
     elif offset <= tolerance:

@@ -38,9 +38,10 @@ from floorsight.geometry.plane import (
     MountCheck,
     adjust_mount,
     check_mount_on_floor,
+    mount_dict,
     mount_from_transform,
 )
-from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, rpy_to_matrix
+from floorsight.geometry.transform import R_LINK_OPTICAL, Transform, rpy_to_matrix, wrap_angle
 from floorsight.mapping.garbage_map import GarbageItem, GarbageMap
 from floorsight.mapping.localise import Detection, localise
 from floorsight.mapping.occupancy import OccupancyGrid
@@ -186,7 +187,7 @@ class MountChecker:
         checked_id, (h, p, r) = self._checked
         h1, p1, r1 = mount_from_transform(T_base_cam)
         same = (frame_id == checked_id and abs(h1 - h) <= 0.02
-                and max(_angle_apart(p1, p), _angle_apart(r1, r)) <= math.radians(2.0))
+                and max(abs(wrap_angle(p1 - p)), abs(wrap_angle(r1 - r))) <= math.radians(2.0))
         if not same:
             if not self._said_other:
                 self._said_other = True
@@ -202,8 +203,8 @@ class MountChecker:
             log.info("camera mount checked against the floor in %d frames: it agrees",
                      len(self.checks))
             return
-        diffs = np.array([[c.floor[0] - c.recorded[0], _signed_angle(c.floor[1] - c.recorded[1]),
-                           _signed_angle(c.floor[2] - c.recorded[2])] for c in self.checks])
+        diffs = np.array([[c.floor[0] - c.recorded[0], wrap_angle(c.floor[1] - c.recorded[1]),
+                           wrap_angle(c.floor[2] - c.recorded[2])] for c in self.checks])
         delta = np.median(diffs, axis=0)
         self.correction = (float(delta[0]), float(delta[1]), float(delta[2]))
         self.verdict = "corrected"
@@ -214,19 +215,7 @@ class MountChecker:
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly summary."""
         return {"verdict": self.verdict or "checking", "frames_seen": len(self.checks),
-                "frames_tried": self.tried,
-                "height_m": round(self.correction[0], 4) + 0.0,
-                "pitch_deg": round(math.degrees(self.correction[1]), 3) + 0.0,
-                "roll_deg": round(math.degrees(self.correction[2]), 3) + 0.0}
-
-
-def _signed_angle(a: float) -> float:
-    """``a`` (radians) wrapped into [-pi, pi)."""
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
-def _angle_apart(a: float, b: float) -> float:
-    return abs(_signed_angle(a - b))
+                "frames_tried": self.tried, **mount_dict(self.correction)}
 
 
 @dataclass(frozen=True)

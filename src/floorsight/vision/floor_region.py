@@ -293,12 +293,24 @@ def _gradient(bgr: np.ndarray, params: FloorRegionParams
     return np.hypot(gx, gy), gx, scale
 
 
+def _strong(g: np.ndarray, params: FloorRegionParams) -> np.ndarray:
+    return (g > params.edge_tol).astype(np.uint8)
+
+
+def _vertical(g: np.ndarray, gx: np.ndarray, params: FloorRegionParams) -> np.ndarray:
+    # |gx| >= 2 |gy|, i.e. gx^2 * 1.25 >= g^2: within about 27 degrees of vertical
+    return ((g > params.edge_tol) & (np.abs(gx) * np.sqrt(1.25) >= g)).astype(np.uint8)
+
+
+def _full_size(mask: np.ndarray, scale: float, shape: tuple[int, ...]) -> np.ndarray:
+    H, W = shape[:2]
+    return cv2.resize(mask, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 else mask
+
+
 def edge_mask(bgr: np.ndarray, params: FloorRegionParams = FloorRegionParams()) -> np.ndarray:
     """0/1 mask (full size) of strong edges: grey gradient above ``edge_tol`` at work size."""
-    H, W = bgr.shape[:2]
     g, _, scale = _gradient(bgr, params)
-    m = (g > params.edge_tol).astype(np.uint8)
-    return cv2.resize(m, (W, H), interpolation=cv2.INTER_NEAREST) if scale < 1 else m
+    return _full_size(_strong(g, params), scale, bgr.shape)
 
 
 def vertical_edge_mask(bgr: np.ndarray, params: FloorRegionParams = FloorRegionParams()
@@ -307,7 +319,7 @@ def vertical_edge_mask(bgr: np.ndarray, params: FloorRegionParams = FloorRegionP
     gradient at least twice the y gradient): the sides of upright things, not the
     baseboard's lines."""
     g, gx, _ = _gradient(bgr, params)
-    return ((g > params.edge_tol) & (np.abs(gx) * np.sqrt(1.25) >= g)).astype(np.uint8)
+    return _vertical(g, gx, params)
 
 
 def upright_top(vertical: np.ndarray, box: tuple[int, int, int, int], reach: float,
@@ -424,7 +436,8 @@ def litter_candidates(bgr: np.ndarray, region: FloorRegion, cues: dict[str, np.n
     k = _disc(round(3 * s))
     m = cv2.morphologyEx(any_cue * 255, cv2.MORPH_OPEN, k)
     m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, _disc(round(5 * s)))
-    edges = edge_mask(bgr, params)
+    g, gx, gscale = _gradient(bgr, params)        # one gradient for both edge masks
+    edges = _full_size(_strong(g, params), gscale, bgr.shape)
     out: list[FloorCandidate] = []
     for blob in find_blobs(m, min_area=1.0):
         x, y, bw, bh = blob.bbox
@@ -453,7 +466,7 @@ def litter_candidates(bgr: np.ndarray, region: FloorRegion, cues: dict[str, np.n
     masks = [_filled(c.blob, (H, W)) for c in out]
     grown = [False] * len(out)
     if params.upright_reach > 0 and out:
-        vertical = vertical_edge_mask(bgr, params)
+        vertical = _vertical(g, gx, params)
         for i, c in enumerate(out):
             x, y, bw, bh = c.blob.bbox
             if bh < 0.5 * bw:
