@@ -1,6 +1,8 @@
-"""Garbage pipeline speed, single thread: ms per frame for segmentation (thesis vs floor)
-and for the whole floor step (segmentation + localisation + fusion into the map), at four
-camera sizes, each as a ratio to the thesis segmentation in the same run.
+"""Garbage pipeline speed, single thread: ms per frame for segmentation (thesis vs floor vs
+learned) and for the whole floor step (segmentation + localisation + fusion into the map),
+at four camera sizes, each as a ratio to the thesis segmentation in the same run. The
+learned pipeline runs its network in onnxruntime on one thread (input long side 416, so its
+cost hardly grows past 848x480; the target is <= 10 ms at 424x240).
 
 Targets (performance issue): step ratio <= 2 at 424x240, <= 1 at 848x480, <= 0.7 at
 1280x720, <= 0.5 at 1920x1080.
@@ -22,6 +24,7 @@ from floorsight.robots import robot_profile
 from floorsight.sim.simulator import Simulator
 from floorsight.types import Frame, Pose2D
 from floorsight.vision.garbage import segment_floor, segment_thesis
+from floorsight.vision.learned import LearnedParams, segment_learned
 
 SIZES = ((424, 240), (848, 480), (1280, 720), (1920, 1080))
 TARGETS = (2.0, 1.0, 0.7, 0.5)
@@ -53,8 +56,10 @@ def per_frame_ms(fn: Callable[[int], object], frames: list, repeat: int) -> floa
     return best * 1e3
 
 
-def measure(size: tuple[int, int], n: int, repeat: int) -> tuple[float, float, float]:
-    """(thesis segmentation, floor segmentation, whole floor step) ms per frame."""
+def measure(size: tuple[int, int], n: int, repeat: int
+            ) -> tuple[float, float, float, float]:
+    """(thesis segmentation, floor segmentation, whole floor step, learned segmentation)
+    ms per frame."""
     frames, poses, T_bc = frames_at(size, n)
     thesis = per_frame_ms(lambda i: segment_thesis(frames[i].bgr), frames, repeat)
     floor_seg = per_frame_ms(
@@ -63,7 +68,12 @@ def measure(size: tuple[int, int], n: int, repeat: int) -> tuple[float, float, f
     gp = GarbagePipeline("floor")      # the one path every source uses
     posed = [PosedFrame(f, Transform.from_pose2d(p), T_bc) for f, p in zip(frames, poses,
                                                                            strict=True)]
-    return thesis, floor_seg, per_frame_ms(lambda i: gp.process(posed[i]), frames, repeat)
+    step = per_frame_ms(lambda i: gp.process(posed[i]), frames, repeat)
+    lp = LearnedParams(threads=1)
+    learned = per_frame_ms(
+        lambda i: segment_learned(frames[i].bgr, frames[i].camera_info, T_bc, frames[i].depth,
+                                  lp), frames, repeat)
+    return thesis, floor_seg, step, learned
 
 
 def main() -> None:
@@ -76,11 +86,12 @@ def main() -> None:
     print(f"single thread (cv2.setNumThreads(1)), {args.frames} aisle frames, fastest of "
           f"{args.repeat} passes")
     print(f"{'size':>10} {'thesis ms':>10} {'floor seg ms':>13} {'floor step ms':>14} "
-          f"{'seg ratio':>10} {'step ratio':>11}")
+          f"{'learned ms':>11} {'seg ratio':>10} {'step ratio':>11} {'learned ratio':>14}")
     for size, target in zip(SIZES, TARGETS, strict=True):
-        thesis, floor_seg, step = measure(size, args.frames, args.repeat)
+        thesis, floor_seg, step, learned = measure(size, args.frames, args.repeat)
         print(f"{size[0]:>5}x{size[1]:<4} {thesis:10.2f} {floor_seg:13.2f} {step:14.2f} "
-              f"{floor_seg / thesis:10.2f} {step / thesis:11.2f}  (target <= {target})")
+              f"{learned:11.2f} {floor_seg / thesis:10.2f} {step / thesis:11.2f} "
+              f"{learned / thesis:14.2f}  (step target <= {target})")
 
 
 if __name__ == "__main__":

@@ -46,6 +46,12 @@ class CalibrationError(FloorsightError, ValueError):
 
 class LabelError(FloorsightError, ValueError):
     """A label file (YOLO text, COCO JSON) is missing or malformed."""
+
+
+class ModelError(FloorsightError, ValueError):
+    """A learned model file is missing, unreadable, or not the kind of model asked for."""
+
+
 class OutputError(FloorsightError, OSError):
     """An output file or folder cannot be created or written (``--out`` and the like)."""
 

@@ -75,7 +75,7 @@ def test_detect_bad_input(capsys, aisle_files, tmp_path):
          "depth is 10x10"),
         (["--depth", str(d / "depth.png")], "--depth needs --camera-info"),
         (["--camera-info", str(tmp_path / "broken.yaml")], "key 'camera_matrix' is missing"),
-        (["--pipeline", "magic"], "allowed: floor, thesis"),
+        (["--pipeline", "magic"], "allowed: floor, thesis, learned"),
     ]
     for extra, words in cases:
         code, _, err = run(capsys, "detect-garbage", str(d / "rgb.png"), *extra,

@@ -39,7 +39,7 @@ def test_evaluate_prints_both_pipelines_and_writes_json_and_contact_sheets(capsy
     assert "(for comparison)" in thesis_row
     data = json.loads((out / "evaluation.json").read_text())
     m = data["metrics"]
-    assert set(m) == {"floor", "thesis"} and m["floor"]["images"] == 4
+    assert set(m) == {"floor", "thesis", "learned"} and m["floor"]["images"] == 4
     assert f"{m['floor']['recall']:.2f}" in floor_row
     assert f"{m['thesis']['false_per_image']:.2f}" in thesis_row
     assert "R@IoU.5" in text and f"{m['floor']['recall_iou50']:.2f}" in floor_row
@@ -61,6 +61,14 @@ def test_evaluate_prints_both_pipelines_and_writes_json_and_contact_sheets(capsy
     page = (out / "report.html").read_text()
     assert 'src="contact_sheet.png"' in page and 'src="contact_sheet_thesis.png"' in page
     assert f'data-key="floor.recall" data-value="{m["floor"]["recall"]!r}"' in page
+    # every pipeline's detections are scored; AP and the curve are written and drawn
+    assert 'src="pr_curve.png"' in page and cv2.imread(str(out / "pr_curve.png")) is not None
+    for p in ("floor", "thesis", "learned"):
+        assert all(0 <= d["score"] <= 1 for r in per.values() for d in r[p]["detections"])
+        c = data["curves"][p]["iou"]
+        assert 0 <= c["ap"] <= 1 and c["labels"] == 4
+    learned = [d["score"] for r in per.values() for d in r["learned"]["detections"]]
+    assert min(learned, default=1.0) >= m["learned"]["operating_point"] > 0
 
 
 def test_evaluate_coco_labels_and_the_thesis_pipeline(capsys, small_set, tmp_path):
@@ -74,7 +82,7 @@ def test_evaluate_coco_labels_and_the_thesis_pipeline(capsys, small_set, tmp_pat
                           str(tmp_path / "o"), "--json")
     assert code == 0, err
     data = json.loads(text)
-    assert data["pipeline"] == "thesis" and list(data["metrics"]) == ["thesis", "floor"]
+    assert data["pipeline"] == "thesis" and list(data["metrics"]) == ["thesis", "floor", "learned"]
     assert data["metrics"]["floor"]["recall"] == 1.0
 
 
@@ -106,7 +114,7 @@ def test_evaluate_bad_input_is_one_line(capsys, small_set, tmp_path):
     cases = [
         ([str(tmp_path / "bad"), "--labels", str(tmp_path / "badlab")], "custom13.txt:1:"),
         ([str(img), "--labels", str(lab), "--format", "voc"], "allowed yolo, coco"),
-        ([str(img), "--labels", str(lab), "--pipeline", "magic"], "allowed floor, thesis"),
+        ([str(img), "--labels", str(lab), "--pipeline", "magic"], "allowed floor, thesis, learned"),
         ([str(img), "--labels", str(lab), "--format", "coco"], "not a folder"),
         ([str(tmp_path / "nothing"), "--labels", str(lab)], "no such file or folder"),
         ([str(lab), "--labels", str(lab)], "no images"),

@@ -45,7 +45,7 @@ def test_totals_over_images():
     assert m.false_per_image == pytest.approx(2 / 3)
     assert m.to_dict()["false_per_image"] == pytest.approx(2 / 3)
     empty = summarise([])
-    assert (empty.recall, empty.precision, empty.false_per_image) == (1.0, 1.0, 0.0)
+    assert (empty.recall, empty.precision, empty.false_per_image) == (None, 1.0, 0.0)
 
 
 def test_grow_must_be_positive():

@@ -11,7 +11,7 @@ from tests.cli.test_cli import run
 
 
 @pytest.mark.parametrize(("values", "words"), [
-    ({"flor": {}}, "unknown section 'flor'; allowed: floor, thesis, map"),
+    ({"flor": {}}, "unknown section 'flor'; allowed: floor, thesis, learned, map"),
     ({"floor": {"bright_contarst": 3}}, "unknown key 'floor.bright_contarst'; allowed:"),
     ({"floor": {"max_distance": float("nan")}}, "floor.max_distance = nan: must be a finite"),
     ({"floor": {"max_distance": "far"}}, "floor.max_distance = 'far': must be a number"),

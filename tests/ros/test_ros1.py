@@ -216,7 +216,7 @@ def test_a_malformed_image_is_counted_and_the_node_keeps_running(nodes):
 
 
 @pytest.mark.parametrize(("arg", "words"), [
-    ("_pipeline:=nosuch", "pipeline 'nosuch' is not known; allowed: floor, thesis"),
+    ("_pipeline:=nosuch", "pipeline 'nosuch' is not known; allowed: floor, thesis, learned"),
     ("_floor/bright_contrast:=-4", "floor.bright_contrast = -4: must be >= 1"),
     ("_floor/brightness:=4", "unknown key 'floor.brightness'"),
 ])

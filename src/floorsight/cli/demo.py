@@ -1,5 +1,5 @@
 """``floorsight demo``: the main job. The robot patrols the supermarket aisle in the
-simulator, finds the litter on the floor and maps it; both pipelines run on the same frames."""
+simulator, finds the litter on the floor and maps it; every pipeline runs on the same frames."""
 
 from __future__ import annotations
 
@@ -16,17 +16,20 @@ from floorsight.cli.common import (
     out_dir,
     rich_console,
 )
+from floorsight.errors import InvalidParameterError
 
 
 def demo(
     out: Path = typer.Option(Path("out"), help="Folder for everything the demo writes."),
     seed: int = typer.Option(0, help="Seed of the world (litter placement) and the noise."),
     world: str = typer.Option("supermarket_aisle", help="World to patrol."),
+    pipeline: str = typer.Option("floor", help="The pipeline whose map is the result: floor, "
+                                 "thesis or learned (the others run beside it)."),
     size: str = typer.Option("848x480", help="Camera size WxH (D435-like camera)."),
     max_seconds: float = typer.Option(120.0, help="Simulated time limit."),
     params: Path | None = typer.Option(None, "--params",
                                        help="YAML file of pipeline thresholds (floor:, "
-                                            "thesis:, map: sections)."),
+                                            "thesis:, learned:, map: sections)."),
     mcap: Path | None = typer.Option(None, "--mcap", help="Also write the run's Foxglove "
                                                           "channels to this .mcap file."),
     foxglove: str | None = typer.Option(None, "--foxglove", metavar="[HOST:]PORT",
@@ -35,7 +38,7 @@ def demo(
     view: bool = typer.Option(False, "--view", help="Watch the run in the simulator "
                                                     "window (needs a display)."),
 ) -> None:
-    """Patrol the aisle, detect and map garbage, compare the floor and thesis pipelines."""
+    """Patrol the aisle, detect and map garbage, compare the pipelines on the same frames."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
     from rich.table import Table
 
@@ -48,7 +51,11 @@ def demo(
     from floorsight.sim.world import load_world
     from floorsight.sim.world_map import occupancy_from_world
     from floorsight.vision.crop import parse_size
+    from floorsight.vision.garbage import PIPELINES
 
+    if pipeline not in PIPELINES:
+        raise InvalidParameterError(f"--pipeline {pipeline!r}: allowed {', '.join(PIPELINES)}")
+    pipelines = [pipeline] + [p for p in PIPELINES if p != pipeline]
     max_seconds = finite("--max-seconds", max_seconds, lo=0, lo_open=True, hi=MAX_SIM_SECONDS)
     seed = check_seed(seed)
     if view:
@@ -75,7 +82,8 @@ def demo(
 
         try:
             result = run_patrol(w, seed=seed, robot=robot, max_seconds=max_seconds,
-                                on_step=on_step, params=gparams, on_result=views.on_result,
+                                pipelines=pipelines, on_step=on_step, params=gparams,
+                                on_result=views.on_result,
                                 on_sim_step=views.on_sim_step, scan=sink is not None,
                                 view=view)
             views.finish(result.run.main.map.items())
@@ -86,7 +94,7 @@ def demo(
     run = result.run
     metrics = write_results(
         folder, run, truth, result.grid,
-        title=f"{result.world.name}: {len(run.main.map.items())} items (floor pipeline), "
+        title=f"{result.world.name}: {len(run.main.map.items())} items ({pipeline} pipeline), "
               f"{len(truth)} true",
         run_info={"source": "simulator", "world": result.world.name, "seed": seed,
                   "sim_seconds": result.sim_seconds})

@@ -121,7 +121,7 @@ def detect_garbage(
         "from the floor plane seen in depth (the recorded mount is rarely exact to 2 cm). "
         "Default: check the mount given against the floor and correct it when it puts the "
         "floor more than 1 cm off; with no mount given, take the floor's."),
-    pipeline: str = typer.Option("floor", help="floor or thesis."),
+    pipeline: str = typer.Option("floor", help="floor, thesis or learned."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
     out: Path = typer.Option(Path("out/detect"), help="Folder for the step images."),
@@ -153,7 +153,7 @@ def detect_garbage(
     from floorsight.pipeline import GarbagePipeline, PosedFrame
     from floorsight.robots import robot_profile
     from floorsight.types import CameraInfo, Frame
-    from floorsight.viz.draw import draw_detections
+    from floorsight.viz.draw import draw_detections, scored_label
 
     gp = GarbagePipeline(pipeline, load_garbage_params(params) if params else None,
                          map_frame="base_footprint", check_mount=False)  # checked below
@@ -244,7 +244,7 @@ def detect_garbage(
     seg = result.segmentation
     folder = out_dir(out)
     annotated = draw_detections(bgr, [c.blob.bbox for c in seg.candidates],
-                                [c.cue for c in seg.candidates])
+                                [scored_label(c.cue, c.score) for c in seg.candidates])
     save_steps(folder, {**seg.steps, "detections": annotated})
     records = result.records()
     if as_json:

@@ -14,7 +14,7 @@ from floorsight.errors import ConfigError
 def process(
     bags: list[Path] = typer.Argument(..., help="ROS 1 .bag files, ROS 2 folders/.db3/.mcap."),
     out: Path = typer.Option(Path("out/process"), help="Output folder."),
-    pipeline: str = typer.Option("floor", help="floor or thesis."),
+    pipeline: str = typer.Option("floor", help="floor, thesis or learned."),
     rgb: str | None = typer.Option(None, help="Colour topic (default: found by type)."),
     depth: str | None = typer.Option(None, help="Depth topic (default: found by encoding)."),
     info: str | None = typer.Option(None, help="CameraInfo topic."),

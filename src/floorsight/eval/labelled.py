@@ -95,9 +95,10 @@ class LabelledMetrics:
     false_detections: int
 
     @property
-    def recall(self) -> float:
-        """Found labels / labels (1.0 for no labels)."""
-        return self.found / self.labels if self.labels else 1.0
+    def recall(self) -> float | None:
+        """Found labels / labels; None ("n/a") for no labels: nothing to find is not all
+        found."""
+        return self.found / self.labels if self.labels else None
 
     @property
     def precision(self) -> float:
@@ -110,7 +111,7 @@ class LabelledMetrics:
         """False detections per image."""
         return self.false_detections / self.images if self.images else 0.0
 
-    def to_dict(self) -> dict[str, float | int]:
+    def to_dict(self) -> dict[str, float | int | None]:
         """JSON-friendly numbers, including recall, precision and false detections/image."""
         return {"images": self.images, "labels": self.labels, "found": self.found,
                 "detections": self.detections, "false_detections": self.false_detections,

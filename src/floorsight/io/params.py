@@ -25,7 +25,7 @@ def load_garbage_params(path: str | Path) -> GarbageParams:
             message names the file, the key and what is allowed).
     """
     doc = read_yaml_mapping(path, "parameter file",
-                            "a mapping with sections floor, thesis and/or map")
+                            "a mapping with sections floor, thesis, learned and/or map")
     return garbage_params_from_dict(doc, str(path))
 
 

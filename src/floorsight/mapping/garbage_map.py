@@ -141,6 +141,7 @@ class GarbageItem:
     height_m: float | None = None
     history: list[tuple[float, float, float, float, float, float]] = \
         field(default_factory=list)
+    score: float | None = None
 
     @property
     def kind(self) -> str:
@@ -156,6 +157,7 @@ class GarbageItem:
             "colour_bgr": list(self.colour_bgr),
             "size_m": None if self.size_m is None else list(self.size_m),
             "height_m": self.height_m,
+            "score": None if self.score is None else round(self.score, 4),
         }
 
 
@@ -264,6 +266,10 @@ class GarbageMap:
 
     def _note(self, t: GarbageItem, d: Detection, weight: float) -> None:
         t.kinds[d.kind] += 1
+        if d.score is not None:
+            # the track's score: the mean of its sightings' scores
+            n = t.sightings
+            t.score = d.score if t.score is None else t.score + (d.score - t.score) / n
         t.colour_bgr = d.colour_bgr
         if d.length_m is not None and d.width_m is not None:
             t.size_m = (d.length_m, d.width_m)
@@ -344,6 +350,11 @@ class GarbageMap:
                 # id and the better-seen position, not an average of the two.
                 if b.sightings > a.sightings:
                     a.x, a.y, a.cov = b.x, b.y, b.cov
+                if a.score is None or b.score is None:
+                    a.score = a.score if b.score is None else b.score
+                else:
+                    a.score = (a.score * a.sightings + b.score * b.sightings) / \
+                        (a.sightings + b.sightings)
                 a.sightings += b.sightings
                 a.kinds.update(b.kinds)
                 a.first_ns, a.last_ns = min(a.first_ns, b.first_ns), max(a.last_ns, b.last_ns)

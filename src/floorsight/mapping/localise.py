@@ -47,7 +47,9 @@ class Detection:
         cov: 2x2 position covariance (m²).
         length_m, width_m, height_m: real size where measured.
         colour_bgr: mean colour; kind: a guess (``paper``, ``can``, ``bottle`` …).
-        confidence: 0-1 (depth-based positions rank above floor-ray ones).
+        confidence: 0-1, of the position (depth-based positions rank above floor-ray
+            ones).
+        score: 0-1, that it is litter at all (the pipeline's, :attr:`Candidate.score`).
         bbox, centroid, area_px: where it was in the image.
         viewpoint: (x, y) of the camera when seen, in ``frame_id``.
     """
@@ -70,6 +72,7 @@ class Detection:
     source_frame: str = "camera_rgb_optical_frame"
     cue: str = ""
     extra: dict[str, float] = field(default_factory=dict)
+    score: float | None = None
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly form."""
@@ -81,6 +84,7 @@ class Detection:
             "confidence": self.confidence, "size_m": [self.length_m, self.width_m],
             "height_m": self.height_m, "cue": self.cue,
             "source_frame": self.source_frame,
+            "score": None if self.score is None else round(self.score, 4),
         }
 
 
@@ -215,6 +219,7 @@ def localise(
             kind=guess_kind(c.mean_bgr, c.length_m, c.width_m, c.height_m),
             confidence=confidence, viewpoint=cam_xy, length_m=c.length_m, width_m=c.width_m,
             height_m=c.height_m, frame_id=frame_id, source_frame=camera.frame_id, cue=c.cue,
+            score=c.score,
         ))
     return out
 

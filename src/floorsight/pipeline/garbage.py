@@ -17,10 +17,10 @@ Example:
     >>> r = gp.process(PosedFrame(frame, Transform.identity(), mount))
     >>> len(r.detections), gp.frames
     (0, 1)
-    >>> GarbagePipeline("Floor")
+    >>> GarbagePipeline("Floor")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    floorsight.errors.InvalidParameterError: pipeline 'Floor' is not known; allowed: floor, thesis
+    floorsight.errors.InvalidParameterError: pipeline 'Floor' is not known; allowed: ...learned
 """
 
 from __future__ import annotations
@@ -54,6 +54,7 @@ from floorsight.vision.garbage import (
     segment_floor,
     segment_thesis,
 )
+from floorsight.vision.learned import segment_learned
 
 log = logging.getLogger(__name__)
 
@@ -269,14 +270,17 @@ def candidate_record(c: Candidate) -> dict[str, object]:
         "colour_bgr": list(c.mean_bgr), "kind": None, "confidence": None,
         "size_m": None if c.length_m is None else [c.length_m, c.width_m],
         "height_m": c.height_m, "cue": c.cue, "source_frame": None,
+        "score": None if c.score is None else round(c.score, 4),
     }
 
 
 class GarbagePipeline:
-    """Segmentation, localisation and the garbage map of one pipeline (``floor``/``thesis``).
+    """Segmentation, localisation and the garbage map of one pipeline (``floor``,
+    ``thesis`` or ``learned``).
 
     Args:
-        name: ``floor`` (default) or ``thesis`` (the reference method).
+        name: ``floor`` (default), ``thesis`` (the reference method) or ``learned`` (the
+            network of :mod:`floorsight.vision.learned`, gated by the floor).
         params: every threshold (segmentation and fusion); checked here.
         grid: an occupancy grid; detections in occupied cells (shelves) are rejected.
         use_depth: False ignores depth (localise on the floor plane from the mount).
@@ -302,7 +306,7 @@ class GarbagePipeline:
             raise InvalidParameterError("params must be a GarbageParams")
         self.map = GarbageMap(self.params.map, grid, frame_id=map_frame)
         self.use_depth = use_depth
-        self.mount_checker = MountChecker() if check_mount and name == "floor" else None
+        self.mount_checker = MountChecker() if check_mount and name != "thesis" else None
         self.frames = 0
         self.skipped: Counter[str] = Counter()
 
@@ -321,6 +325,10 @@ class GarbagePipeline:
         if self.name == "thesis":
             return segment_thesis(f.bgr, self.params.thesis, keep_steps=keep_steps)
         mount = posed.T_base_cam
+        if self.name == "learned":
+            return segment_learned(f.bgr, None if mount is None else f.camera_info,
+                                   None if mount is None else check_mount(mount), depth,
+                                   self.params.learned, keep_steps)
         if mount is None:
             return segment_floor(f.bgr, None, None, None, self.params.floor, keep_steps)
         return segment_floor(f.bgr, f.camera_info, check_mount(mount), depth,

@@ -1,5 +1,5 @@
-"""Every threshold of the garbage pipeline in one validated value: the ``floor`` and
-``thesis`` segmentation parameters and the garbage map's fusion parameters.
+"""Every threshold of the garbage pipeline in one validated value: the ``floor``,
+``thesis`` and ``learned`` segmentation parameters and the garbage map's fusion parameters.
 
 A mapping (from a YAML file, ROS private parameters or a test) becomes :class:`GarbageParams`
 with one clear message per bad key: the source, the key, the value and what is allowed.
@@ -25,10 +25,11 @@ from typing import Any, TypeVar
 from floorsight.errors import ConfigError
 from floorsight.mapping.garbage_map import MapParams
 from floorsight.vision.garbage import FloorParams, ThesisParams
+from floorsight.vision.learned import LearnedParams
 
 P = TypeVar("P")
 
-SECTIONS = ("floor", "thesis", "map")
+SECTIONS = ("floor", "thesis", "learned", "map")
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class GarbageParams:
     floor: FloorParams = field(default_factory=FloorParams)
     thesis: ThesisParams = field(default_factory=ThesisParams)
     map: MapParams = field(default_factory=MapParams)
+    learned: LearnedParams = field(default_factory=LearnedParams)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """The parameters as a plain mapping (what a params YAML file holds)."""
@@ -116,7 +118,8 @@ def params_from_dict(cls: type[P], values: Mapping[str, Any], source: str = "par
 
 def garbage_params_from_dict(values: Mapping[str, Any], source: str = "parameters",
                              base: GarbageParams | None = None) -> GarbageParams:
-    """:class:`GarbageParams` from ``{"floor": {...}, "thesis": {...}, "map": {...}}``.
+    """:class:`GarbageParams` from ``{"floor": {...}, "thesis": {...}, "learned": {...},
+    "map": {...}}``.
 
     Missing sections and keys keep the values of ``base``.
 
@@ -145,4 +148,6 @@ def garbage_params_from_dict(values: Mapping[str, Any], source: str = "parameter
         params_from_dict(ThesisParams, values.get("thesis", {}) or {}, source, "thesis.",
                          b.thesis),
         params_from_dict(MapParams, values.get("map", {}) or {}, source, "map.", b.map),
+        params_from_dict(LearnedParams, values.get("learned", {}) or {}, source, "learned.",
+                         b.learned),
     )

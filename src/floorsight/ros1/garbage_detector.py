@@ -49,7 +49,7 @@ from floorsight.ros1 import convert
 from floorsight.ros1.common import Counted, camera_info_topic, param, run_node, start_node
 from floorsight.runs.garbage import GarbageRun
 from floorsight.types import Frame
-from floorsight.viz.draw import draw_detections
+from floorsight.viz.draw import detection_labels, draw_detections
 
 TF_ERRORS = (tf2_ros.LookupException, tf2_ros.ExtrapolationException,
              tf2_ros.ConnectivityException)
@@ -203,7 +203,7 @@ class _Detector:
         self._publish_map(stamp)
         if self.image_pub.get_num_connections():
             img = draw_detections(posed.frame.bgr, [d.bbox for d in result.detections],
-                                  [d.kind for d in result.detections])
+                                  detection_labels(result.detections))
             self.image_pub.publish(convert.image_msg(img, "bgr8", posed.stamp_ns,
                                                      posed.frame.frame_id))
 

@@ -44,7 +44,7 @@ from floorsight.ros2 import messages as msgs
 from floorsight.ros2 import tb3
 from floorsight.ros2.node import Node
 from floorsight.types import CameraInfo, Frame
-from floorsight.viz.draw import draw_detections
+from floorsight.viz.draw import detection_labels, draw_detections
 
 log = logging.getLogger(__name__)
 
@@ -302,7 +302,7 @@ class _Detector:
         self.markers.publish(markers)
         self.poses.publish(poses)
         img = draw_detections(frame.bgr, [d.bbox for d in result.detections],
-                              [d.kind for d in result.detections])
+                              detection_labels(result.detections))
         self.image.publish(msgs.image_msg(img, "bgr8", stamp, frame.frame_id))
 
     def finish(self) -> None:

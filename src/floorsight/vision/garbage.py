@@ -38,11 +38,12 @@ from floorsight.vision import rgb_only
 from floorsight.vision.blobs import Blob, find_blobs
 from floorsight.vision.crop import CropBox
 from floorsight.vision.floor_region import FloorRegionParams
+from floorsight.vision.learned import LearnedParams
 from floorsight.vision.morphology import kernel
 from floorsight.vision.rgb_only import RgbOnlyParams
 from floorsight.vision.validate import require_bgr
 
-PIPELINES = ("floor", "thesis")
+PIPELINES = ("floor", "thesis", "learned")
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,9 @@ class Candidate:
             item's height (its near face); without depth where
             :mod:`floorsight.vision.rgb_only` placed it, that shift included; None when not
             known.
+        score: how sure the pipeline is that this is litter, 0-1 (the learned network's
+            heat; for the rule-based pipelines the item's contrast to its surround,
+            :func:`contrast_score`); a higher operating point keeps fewer items.
     """
 
     blob: Blob
@@ -72,6 +76,7 @@ class Candidate:
     width_m: float | None = None
     height_m: float | None = None
     floor_xy: tuple[float, float] | None = None
+    score: float | None = None
 
 
 @dataclass(frozen=True)
@@ -146,7 +151,8 @@ def segment_thesis(bgr: np.ndarray, params: ThesisParams = ThesisParams(),
     full = np.zeros((h, w), np.uint8)
     box.apply(full)[:] = final
     candidates = [
-        Candidate(b.shifted(box), _mean_bgr(lower, b), "thesis")
+        Candidate(b.shifted(box), _mean_bgr(lower, b), "thesis",
+                  score=contrast_score(lower, b))
         for b in find_blobs(final, params.min_area)
     ]
     steps = {}
@@ -157,6 +163,41 @@ def segment_thesis(bgr: np.ndarray, params: ThesisParams = ThesisParams(),
             "t9_ycrcb": ycrcb_mask, "t10_final": full,
         }
     return GarbageSegmentation(full, candidates, steps)
+
+
+def contrast_score(image: np.ndarray, blob: Blob, ring: int = 6) -> float:
+    """A rule-based item's score: how much it stands out from its surround, 0-1.
+
+    The colour difference (CIE Lab, Delta E 76) between the mean inside the blob's outline
+    and the mean of a ``ring``-pixel band around its box, as ``dE / (dE + 25)``: 0.5 at a
+    difference of 25, a clear but not striking contrast.
+
+    Example:
+        >>> import numpy as np, cv2
+        >>> img = np.full((40, 40, 3), 60, np.uint8)
+        >>> _ = cv2.rectangle(img, (15, 15), (24, 24), (230, 230, 230), -1)
+        >>> c = np.array([[15, 15], [24, 15], [24, 24], [15, 24]], np.int32)
+        >>> round(contrast_score(img, Blob(100, 19.5, 19.5, (15, 15, 10, 10), c)), 2)
+        0.72
+    """
+    H, W = image.shape[:2]
+    x, y, w, h = blob.bbox
+    x0, y0 = max(0, x - ring), max(0, y - ring)
+    x1, y1 = min(W, x + w + ring), min(H, y + h + ring)
+    crop = image[y0:y1, x0:x1]
+    inside = np.zeros(crop.shape[:2], np.uint8)
+    cv2.drawContours(inside, [blob.contour.reshape(-1, 1, 2) - np.array([x0, y0])], -1, 255,
+                     -1)
+    around = np.full(crop.shape[:2], 255, np.uint8)
+    around[max(0, y - y0):y - y0 + h, max(0, x - x0):x - x0 + w] = 0
+    if not inside.any() or not around.any():
+        return 0.0
+    lab = cv2.cvtColor(crop, cv2.COLOR_BGR2LAB).astype(np.float32)
+    a = np.array(cv2.mean(lab, mask=inside)[:3])
+    b = np.array(cv2.mean(lab, mask=around)[:3])
+    diff = (a - b) * np.array([100 / 255, 1.0, 1.0])        # OpenCV's L is 0-255
+    de = float(np.linalg.norm(diff))
+    return de / (de + 25.0)
 
 
 def _mean_bgr(image: np.ndarray, blob: Blob) -> tuple[float, float, float]:
@@ -457,7 +498,8 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
                 _rescale_blob(blob, W / w, H / h),
                 _mean_in(work.bgr[y : y + bh, x : x + bw], inside), px.main_cue(cues, i),
                 got.points, got.length_m, got.width_m, got.height_m,
-                (float(got.position[0]), float(got.position[1]))))
+                (float(got.position[0]), float(got.position[1])),
+                contrast_score(work.bgr, blob)))
             continue
         p = px.points(i)
         if len(p) < 3:
@@ -497,6 +539,7 @@ def measure_components(mask: np.ndarray, cues: dict[str, np.ndarray], work: Work
             _rescale_blob(blob, W / w, H / h), _mean_in(work.bgr[y : y + bh, x : x + bw], inside),
             px.main_cue(cues, i), p.astype(np.float64), length, width,
             h95 if has_depth else None, (float(fx), float(fy)),
+            _floor_score(work.bgr, blob, h95 if has_depth else None, params),
         ))
     final = np.zeros((h, w), np.uint8)
     for i in np.flatnonzero(keep).tolist():
@@ -718,7 +761,8 @@ def _segment_appearance_only(bgr: np.ndarray, params: FloorParams, keep_steps: b
     region = fr.floor_region(bgr, p)
     cues = fr.litter_cues(bgr, region, p)
     found, final, rejected = fr.litter_candidates(bgr, region, cues, p)
-    cands = [Candidate(c.blob, _mean_bgr(bgr, c.blob), c.cue) for c in found]
+    cands = [Candidate(c.blob, _mean_bgr(bgr, c.blob), c.cue,
+                       score=contrast_score(bgr, c.blob)) for c in found]
     steps = {}
     if keep_steps:
         steps = {"f1_input": bgr, "f2_floor_region": region.floor * 255,
@@ -825,6 +869,16 @@ def _drop_mirror_images(cands: list[Candidate], standing: list[tuple[float, floa
     return keep, dropped
 
 
+def _floor_score(bgr: np.ndarray, blob: Blob, height: float | None, params: FloorParams
+                 ) -> float:
+    """A floor-pipeline item's score: its contrast, or with depth its height above the
+    floor (1 cm: 0.5), whichever says more."""
+    score = contrast_score(bgr, blob)
+    if height is not None and height > 0:
+        score = max(score, height / (height + 0.01))
+    return score
+
+
 def _mean_in(bgr: np.ndarray, inside: np.ndarray) -> tuple[float, float, float]:
     """Mean colour of the pixels of ``bgr`` where the bool mask ``inside`` is set."""
     b, g, r, _ = cv2.mean(bgr, mask=inside.view(np.uint8))
@@ -891,8 +945,10 @@ def _footprint(points: np.ndarray) -> tuple[float, float]:
 def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
             T_base_cam: Transform | None = None, depth: np.ndarray | None = None,
             keep_steps: bool = False, floor_params: FloorParams = FloorParams(),
-            thesis_params: ThesisParams = ThesisParams()) -> GarbageSegmentation:
-    """Run the pipeline named ``pipeline`` (``floor`` or ``thesis``) on one image.
+            thesis_params: ThesisParams = ThesisParams(),
+            learned_params: LearnedParams = LearnedParams()) -> GarbageSegmentation:
+    """Run the pipeline named ``pipeline`` (``floor``, ``thesis`` or ``learned``) on one
+    image.
 
     Args:
         pipeline: ``floor`` or ``thesis``.
@@ -900,7 +956,7 @@ def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
         camera, T_base_cam, depth: the camera model, its mount and registered depth (see
             :func:`segment_floor`); the thesis pipeline uses none of them.
         keep_steps: keep the step images.
-        floor_params, thesis_params: the thresholds.
+        floor_params, thesis_params, learned_params: the thresholds.
 
     Returns:
         The segmentation.
@@ -912,5 +968,9 @@ def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
         return segment_thesis(bgr, thesis_params, keep_steps=keep_steps)
     if pipeline == "floor":
         return segment_floor(bgr, camera, T_base_cam, depth, floor_params, keep_steps)
+    if pipeline == "learned":
+        from floorsight.vision.learned import segment_learned
+
+        return segment_learned(bgr, camera, T_base_cam, depth, learned_params, keep_steps)
     raise InvalidParameterError(f"pipeline {pipeline!r} is not known; allowed: "
                                 f"{', '.join(PIPELINES)}")

@@ -37,6 +37,7 @@ class SheetImage:
     found: Sequence[bool]
     detections: Sequence[tuple[float, float, float, float]]
     hits: Sequence[bool]
+    scores: Sequence[float | None] | None = None
 
 
 def _box(img: np.ndarray, box: tuple[float, float, float, float], s: float,
@@ -58,7 +59,7 @@ def _box(img: np.ndarray, box: tuple[float, float, float, float], s: float,
 
 def thumbnail(item: SheetImage, width: int) -> np.ndarray:
     """One image scaled to ``width`` with its labels (solid: green found, red missed) and
-    detections (dashed: green hit, orange false)."""
+    detections (dashed: green hit, orange false), each with its score when known."""
     h, w = item.bgr.shape[:2]
     s = width / w
     img = item.bgr if item.bgr.ndim == 3 else cv2.cvtColor(item.bgr, cv2.COLOR_GRAY2BGR)
@@ -67,6 +68,12 @@ def thumbnail(item: SheetImage, width: int) -> np.ndarray:
         _box(out, box, s, HIT if ok else MISS, 2)
     for box, ok in zip(item.detections, item.hits, strict=True):
         _box(out, box, s, HIT if ok else FALSE, 2, dashed=True)
+    for box, score in zip(item.detections, item.scores or [], strict=False):
+        if score is None:
+            continue
+        x, y = round(box[0] * s), max(26, round(box[1] * s) - 3)
+        cv2.putText(out, f"{score:.2f}", (x, y), _FONT, 0.38, (0, 0, 0), 3, cv2.LINE_AA)
+        cv2.putText(out, f"{score:.2f}", (x, y), _FONT, 0.38, (255, 255, 255), 1, cv2.LINE_AA)
     n_false = sum(not x for x in item.hits)
     text = f"{item.name}  found {sum(item.found)}/{len(item.found)}  false {n_false}"
     cv2.rectangle(out, (0, 0), (width, 16), (0, 0, 0), -1)

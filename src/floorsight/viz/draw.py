@@ -11,6 +11,9 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import cv2
 import numpy as np
 
@@ -110,6 +113,21 @@ def ids_colormap(ids: np.ndarray) -> np.ndarray:
     palette = rng.integers(60, 256, (int(ids.max()) + 1, 3), dtype=np.uint8)
     palette[0] = 0
     return palette[ids]
+
+
+def scored_label(text: str, score: float | None) -> str:
+    """A detection's label with its score, as drawn on images and in Foxglove.
+
+    Example:
+        >>> scored_label("can", 0.834), scored_label("can", None)
+        ('can 0.83', 'can')
+    """
+    return text if score is None else f"{text} {score:.2f}"
+
+
+def detection_labels(detections: Sequence[Any]) -> list[str]:
+    """``kind score`` for each detection (anything with ``kind`` and ``score``)."""
+    return [scored_label(d.kind, d.score) for d in detections]
 
 
 def draw_detections(image: np.ndarray, boxes: list[tuple[int, int, int, int]],

@@ -43,6 +43,7 @@ from floorsight.mapping.garbage_map import GarbageItem
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline.garbage import FrameResult
 from floorsight.types import Frame, LaserScan, Pose2D
+from floorsight.viz.draw import detection_labels, scored_label
 
 TOPICS = {
     "image_raw": "/camera/image_raw",
@@ -193,7 +194,7 @@ class FoxgloveSink:
                 s)
         if result is not None:
             self.log_detections(s, [d.bbox for d in result.detections],
-                                [d.kind for d in result.detections])
+                                detection_labels(result.detections))
 
     def log_detections(self, stamp_ns: int, boxes: Sequence[tuple[int, int, int, int]],
                        labels: Sequence[str]) -> None:
@@ -339,7 +340,7 @@ class FoxgloveSink:
                 texts=[TextPrimitive(pose=_pose(label_T), billboard=True, font_size=14.0,
                                      scale_invariant=True,
                                      color=Color(r=1, g=1, b=1, a=1),
-                                     text=f"#{it.id} {it.kind}")]))
+                                     text=scored_label(f"#{it.id} {it.kind}", it.score))]))
         self._log("garbage_map", SceneUpdate(
             deletions=[SceneEntityDeletion(timestamp=_ts(stamp_ns),
                                            type=SceneEntityDeletionType.All)],
