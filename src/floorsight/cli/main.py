@@ -15,6 +15,7 @@ import typer
 
 from floorsight.cli import (
     calibrate,
+    dataset,
     demo,
     detect,
     edges,
@@ -71,6 +72,7 @@ app.command("ros2", context_settings={"allow_extra_args": True,
 app.add_typer(sim.app, name="sim")
 app.add_typer(run.app, name="run")
 app.add_typer(calibrate.app, name="calibrate")
+app.add_typer(dataset.app, name="dataset")
 
 
 #: Options that name a file or folder: an empty value would silently become "." (typer

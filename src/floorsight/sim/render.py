@@ -117,6 +117,18 @@ class RgbdRenderer:
         depth = np.float32(self._d) / (buf + np.float32(self._c))
         return rgb, depth, self._geom_ids() if segmentation else None
 
+    def upload_texture(self, texture_id: int) -> None:
+        """Send texture ``texture_id`` to this renderer's GL context again, after its pixels
+        in ``model.tex_data`` were changed (no model recompile needed).
+
+        Raises:
+            RuntimeError: the renderer was closed.
+        """
+        if self._gl is None:
+            raise RuntimeError("the renderer was closed")
+        self._gl.make_current()
+        mujoco.mjr_uploadTexture(self._model, self._ctx, texture_id)
+
     def _geom_ids(self) -> np.ndarray:
         img = self._rgb[::-1].astype(np.int64)
         segid = img[..., 0] + (img[..., 1] << 8) + (img[..., 2] << 16)
