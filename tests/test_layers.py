@@ -26,7 +26,17 @@ def lint(src: Path) -> subprocess.CompletedProcess:
 def test_the_contracts_hold():
     r = lint(REPO / "src")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "BROKEN" not in r.stdout and r.stdout.count("KEPT") == 3
+    assert "BROKEN" not in r.stdout and r.stdout.count("KEPT") == 4
+
+
+def test_torch_outside_training_breaks_the_contract(tmp_path):
+    shutil.copytree(REPO / "src" / "floorsight", tmp_path / "floorsight",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    learned = tmp_path / "floorsight" / "vision" / "learned.py"
+    learned.write_text(learned.read_text() + "\nimport torch  # noqa\n")
+    r = lint(tmp_path)
+    assert r.returncode != 0
+    assert "floorsight.vision is not allowed to import torch" in r.stdout, r.stdout
 
 
 def test_a_back_edge_breaks_the_contract(tmp_path):

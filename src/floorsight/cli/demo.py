@@ -30,6 +30,8 @@ def demo(
     params: Path | None = typer.Option(None, "--params",
                                        help="YAML file of pipeline thresholds (floor:, "
                                             "thesis:, learned:, map: sections)."),
+    model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
+                                      "pipeline (default: the shipped one)."),
     mcap: Path | None = typer.Option(None, "--mcap", help="Also write the run's Foxglove "
                                                           "channels to this .mcap file."),
     foxglove: str | None = typer.Option(None, "--foxglove", metavar="[HOST:]PORT",
@@ -42,7 +44,7 @@ def demo(
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
     from rich.table import Table
 
-    from floorsight.io.params import load_garbage_params
+    from floorsight.io.params import pipeline_params
     from floorsight.robots import robot_profile
     from floorsight.runs.results import write_results
     from floorsight.runs.views import GarbageViews, laser_mount, open_sink, server_url
@@ -62,7 +64,7 @@ def demo(
         from floorsight.sim.viewer import require_display
 
         require_display()
-    gparams = load_garbage_params(params) if params is not None else None
+    gparams = pipeline_params(params, model)
     robot = robot_profile("d435_floor", parse_size(size))
     folder = out_dir(out)
     w = load_world(world)

@@ -124,6 +124,8 @@ def detect_garbage(
     pipeline: str = typer.Option("floor", help="floor, thesis or learned."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
+    model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
+                                      "pipeline (default: the shipped one)."),
     out: Path = typer.Option(Path("out/detect"), help="Folder for the step images."),
     as_json: bool = typer.Option(False, "--json", help="Print the detections as JSON."),
     max_pixels: int = MAX_PIXELS_OPTION,
@@ -149,13 +151,13 @@ def detect_garbage(
     from floorsight.geometry.transform import Transform
     from floorsight.io.camera_info import load_camera_info, load_local_transform
     from floorsight.io.images import read_depth, read_image
-    from floorsight.io.params import load_garbage_params
+    from floorsight.io.params import pipeline_params
     from floorsight.pipeline import GarbagePipeline, PosedFrame
     from floorsight.robots import robot_profile
     from floorsight.types import CameraInfo, Frame
     from floorsight.viz.draw import draw_detections, scored_label
 
-    gp = GarbagePipeline(pipeline, load_garbage_params(params) if params else None,
+    gp = GarbagePipeline(pipeline, pipeline_params(params, model),
                          map_frame="base_footprint", check_mount=False)  # checked below
     profile = None
     if robot is not None:

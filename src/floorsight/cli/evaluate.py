@@ -75,7 +75,7 @@ def evaluate(
     from floorsight.eval.labelled import LabelBox, score_boxes, score_image, summarise
     from floorsight.io.images import read_image, write_image
     from floorsight.io.labels import read_coco, read_yolo
-    from floorsight.io.params import load_garbage_params
+    from floorsight.io.params import pipeline_params
     from floorsight.io.results import write_json
     from floorsight.pipeline import GarbageParams
     from floorsight.vision.garbage import PIPELINES, segment
@@ -87,9 +87,7 @@ def evaluate(
         raise InvalidParameterError(f"--pipeline {pipeline!r}: allowed {', '.join(PIPELINES)}")
     if fmt not in ("yolo", "coco"):
         raise InvalidParameterError(f"--format {fmt!r}: allowed yolo, coco")
-    gp = load_garbage_params(params) if params else GarbageParams()
-    if model is not None:
-        gp = replace(gp, learned=replace(gp.learned, model=str(model)))
+    gp = pipeline_params(params, model) or GarbageParams()
     images = find_images(inputs)
     coco: dict[str, list[LabelBox]] | None = None
     if fmt == "coco":

@@ -29,6 +29,7 @@ from floorsight.cli import (
     ros2,
     run,
     sim,
+    train,
     tune,
 )
 from floorsight.errors import FloorsightError, OutputError
@@ -64,6 +65,7 @@ app.command("detect-garbage")(detect.detect_garbage)
 app.command("process")(process.process)
 app.command("evaluate")(evaluate.evaluate)
 app.command("patrol-lanes")(lanes.patrol_lanes)
+app.command("train")(train.train)
 app.command("ros", context_settings={"allow_extra_args": True,
                                      "ignore_unknown_options": True,
                                      "help_option_names": []})(ros.ros)

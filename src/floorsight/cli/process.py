@@ -25,6 +25,8 @@ def process(
     truth: Path | None = typer.Option(None, help="Ground truth JSON (from sim record)."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                                               "thresholds."),
+    model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
+                                      "pipeline (default: the shipped one)."),
     map_frame: str = typer.Option("map", help="Fixed frame (odom is used when absent)."),
     base_frame: str = typer.Option("base_footprint", help="Robot base frame (base_link is "
                                                           "used when absent)."),
@@ -44,12 +46,12 @@ def process(
     from floorsight.geometry.frames import FrameNames
     from floorsight.io.bag_source import BagSource, bag_info
     from floorsight.io.maps import load_map_server
-    from floorsight.io.params import load_garbage_params
+    from floorsight.io.params import pipeline_params
     from floorsight.runs.garbage import build_pipelines, run_garbage
     from floorsight.runs.results import write_results
     from floorsight.runs.views import GarbageViews, open_sink, server_url
 
-    gparams = load_garbage_params(params) if params is not None else None
+    gparams = pipeline_params(params, model)
     if no_map and map_yaml is not None:
         raise ConfigError("--map and --no-map: give one of them")
     if workers != 1:

@@ -17,6 +17,23 @@ from floorsight.io.config import read_yaml_mapping
 from floorsight.pipeline.params import GarbageParams, garbage_params_from_dict
 
 
+def pipeline_params(path: str | Path | None, model: str | Path | None = None
+                    ) -> GarbageParams | None:
+    """The parameters of ``--params`` (None: the defaults) with ``--model`` as the learned
+    pipeline's model when given; None when neither is given.
+
+    Raises:
+        ConfigError: see :func:`load_garbage_params`.
+    """
+    from dataclasses import replace
+
+    p = load_garbage_params(path) if path is not None else None
+    if model is None:
+        return p
+    base = p if p is not None else GarbageParams()
+    return replace(base, learned=replace(base.learned, model=str(model)))
+
+
 def load_garbage_params(path: str | Path) -> GarbageParams:
     """The parameters in a YAML file; keys not given keep their defaults.
 

@@ -66,7 +66,7 @@ NODES: dict[str, dict[str, Any]] = {
     "garbage_detector": {
         "about": "find and map garbage on the floor; markers, poses, files",
         "params": {
-            "pipeline": ("floor", "floor or thesis"),
+            "pipeline": ("floor", "floor, thesis or learned"),
             "map_frame": ("map", "the fixed frame of the map"),
             "base_frame": ("base_footprint", "the robot's base frame"),
             "transport": ("raw", "raw or compressed (colour /compressed, depth "

@@ -11,10 +11,10 @@ no camera_info, no transform to the base, an encoding it cannot read. The occupa
 on ``map`` (map_server's, latched), when one is published, drops detections in its occupied
 cells (shelves, walls), as ``floorsight process --map`` does.
 
-Private parameters: ``~pipeline`` (floor|thesis), ``~map_frame``, ``~base_frame``,
+Private parameters: ``~pipeline`` (floor|thesis|learned), ``~map_frame``, ``~base_frame``,
 ``~transport`` (raw|compressed, for colour; depth follows: ``compressedDepth``),
 ``~use_depth`` (auto|true|false), ``~params_file`` (a YAML file of thresholds),
-``~floor/NAME``, ``~thesis/NAME``, ``~map/NAME`` (single thresholds, e.g.
+``~floor/NAME``, ``~thesis/NAME``, ``~learned/NAME``, ``~map/NAME`` (single thresholds, e.g.
 ``_floor/bright_contrast:=35``), ``~use_map`` (true: use the ``map`` topic),
 ``~check_mount`` (true: with depth, the camera mount from TF is checked against the floor
 in the first frames and corrected for the run when most of 5 checks put the floor over 1 cm

@@ -56,7 +56,7 @@ def make_pipeline(pipeline: str, T_base_cam: Transform, map_frame: str = "map",
     """The garbage pipeline of the node.
 
     Args:
-        pipeline: ``floor`` or ``thesis``.
+        pipeline: ``floor``, ``thesis`` or ``learned``.
         T_base_cam: the camera mount (optical frame -> base) from ``/tf_static``.
         map_frame: the frame the map is kept in.
         check_mount: check the mount against the floor in depth once (see

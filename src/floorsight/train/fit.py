@@ -140,6 +140,7 @@ def train(sets: list[LabelledSet], out: Path, cfg: TrainConfig,
     result = TrainResult()
     log_path = out / "train_log.jsonl"
     log_lines = log_path.read_text().splitlines() if resume and log_path.exists() else []
+    log_lines = [x for x in log_lines if json.loads(x)["step"] <= start]
     t0 = time.time()
     run_loss: dict[str, float] = {}
     for step in range(start, cfg.steps):
@@ -157,29 +158,13 @@ def train(sets: list[LabelledSet], out: Path, cfg: TrainConfig,
             run_loss[k] = v if k not in run_loss else 0.98 * run_loss[k] + 0.02 * v
         if progress is not None:
             progress(step + 1, run_loss)
-        last = step + 1 == cfg.steps
-        if (step + 1) % cfg.eval_every == 0 or last:
-            line: dict[str, object] = {"step": step + 1, "lr": lr, "seconds": time.time() - t0,
-                                       **{k: round(v, 4) for k, v in run_loss.items()}}
-            curves = validate(net, sets, cfg.long_side)
-            thr = _threshold(curves, cfg)
-            line["threshold"] = thr
-            line["val"] = {name: _summary(c, thr) for name, c in curves.items()}
-            log_lines.append(json.dumps(line))
-            write_text_atomic(log_path, "\n".join(log_lines) + "\n")
-            buf = io.BytesIO()
-            torch.save({"net": net.state_dict(), "opt": opt.state_dict(), "step": step + 1,
-                        "config": asdict(cfg)}, buf)
-            write_bytes_atomic(ckpt, buf.getvalue())
-            result.log.append(line)
-            result.validation = line["val"]  # type: ignore[assignment]
-            result.threshold = thr
-            if last:
-                write_json_atomic(out / "curves.json", {
-                    name: {"iou": c[0].to_dict(), "centroid": c[1].to_dict()}
-                    for name, c in curves.items()})
+        if (step + 1) % cfg.eval_every == 0 or step + 1 == cfg.steps:
+            _checkpoint(net, opt, sets, cfg, step + 1, lr, time.time() - t0, run_loss, out,
+                        log_lines, result, last=step + 1 == cfg.steps)
     if not result.log:
-        raise RuntimeError("no training step ran (is --steps above the checkpoint's step?)")
+        # a checkpoint at or past --steps: validate and export it as it is
+        _checkpoint(net, opt, sets, cfg, start, cfg.lr, 0.0, run_loss, out, log_lines,
+                    result, last=True)
     result.onnx = export_onnx(net, out / "litter_centernet.onnx", {
         "stride": STRIDE, "score_threshold": round(result.threshold, 4),
         "input_long_side": cfg.long_side, "parameters": parameter_count(net),
@@ -187,6 +172,32 @@ def train(sets: list[LabelledSet], out: Path, cfg: TrainConfig,
         "trained_on": {s.name: {"train": len(s.train), "val": len(s.val), "weight": s.weight}
                        for s in sets}})
     return result
+
+
+def _checkpoint(net: torch.nn.Module, opt: torch.optim.Optimizer, sets: list[LabelledSet],
+                cfg: TrainConfig, step: int, lr: float, seconds: float,
+                run_loss: dict[str, float], out: Path, log_lines: list[str],
+                result: TrainResult, last: bool) -> None:
+    """Validate, log one line, write the checkpoint (and on the last step the curves)."""
+    line: dict[str, object] = {"step": step, "lr": lr, "seconds": round(seconds, 1),
+                               **{k: round(v, 4) for k, v in run_loss.items()}}
+    curves = validate(net, sets, cfg.long_side)
+    thr = _threshold(curves, cfg)
+    line["threshold"] = thr
+    line["val"] = {name: _summary(c, thr) for name, c in curves.items()}
+    log_lines.append(json.dumps(line))
+    write_text_atomic(out / "train_log.jsonl", "\n".join(log_lines) + "\n")
+    buf = io.BytesIO()
+    torch.save({"net": net.state_dict(), "opt": opt.state_dict(), "step": step,
+                "config": asdict(cfg)}, buf)
+    write_bytes_atomic(out / "checkpoint.pt", buf.getvalue())
+    result.log.append(line)
+    result.validation = line["val"]  # type: ignore[assignment]
+    result.threshold = thr
+    if last:
+        write_json_atomic(out / "curves.json", {
+            name: {"iou": c[0].to_dict(), "centroid": c[1].to_dict()}
+            for name, c in curves.items()})
 
 
 def _lr(step: int, cfg: TrainConfig) -> float:
