@@ -2,12 +2,13 @@
 
 An accuracy measurement, not a speed one (docs/garbage.md's RGB-only figures come from it):
 each seed's patrol is rendered once (``--cache DIR`` keeps the posed frames, so that runs
-with other settings reuse them), then the floor pipeline maps it and the map is scored
-against the aisle's truth (recall, precision, mean error; a match is within 10 cm).
+with other settings reuse them), then the pipeline (``floor`` unless ``--pipeline``) maps
+it and the map is scored against the aisle's truth (recall, precision, mean error; a match
+is within 10 cm).
 
 Run: MUJOCO_GL=egl .venv/bin/python benchmarks/rgb_only.py [--seeds 0-11]
      [--profile waffle_pi] [--size 640x480] [--rate 15] [--route camera|centre] [--drop N]
-     [--jpeg] [--depth] [--cache DIR]
+     [--jpeg] [--depth] [--cache DIR] [--pipeline floor|thesis|learned]
 
 ``--route camera`` (the default) drives the patrol planned for the camera's floor reach
 (``floorsight.sim.patrol.camera_waypoints``: two lanes for the Waffle Pi, one down the
@@ -87,6 +88,7 @@ def main() -> None:
     ap.add_argument("--jpeg", action="store_true")
     ap.add_argument("--depth", action="store_true")
     ap.add_argument("--cache", type=Path)
+    ap.add_argument("--pipeline", default="floor", help="floor, thesis or learned")
     args = ap.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     print("| seed | recall | precision | mean error cm | items |\n|---|---|---|---|---|")
@@ -94,7 +96,7 @@ def main() -> None:
     for seed in args.seeds:
         data = patrol(seed, args.profile, size, args.rate, args.route,
                       args.cache)  # type: ignore[arg-type]
-        gp = GarbagePipeline("floor", grid=data["grid"], use_depth=args.depth)
+        gp = GarbagePipeline(args.pipeline, grid=data["grid"], use_depth=args.depth)
         for i, posed in enumerate(data["frames"]):
             if args.drop and i % args.drop == args.drop - 1:
                 continue

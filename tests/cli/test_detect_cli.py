@@ -58,12 +58,14 @@ def test_detect_with_depth_gives_3d_positions_of_true_items(capsys, aisle_files,
 
 def test_detect_on_a_photo_alone_and_with_the_thesis_pipeline(capsys, aisle_files, tmp_path):
     d, _ = aisle_files
-    for pipeline in ("floor", "thesis"):
+    for pipeline in ("floor", "thesis", "learned"):
         code, out, err = run(capsys, "detect-garbage", str(d / "rgb.png"), "--pipeline",
                              pipeline, "--out", str(tmp_path / pipeline), "--json")
         assert code == 0, err
         dets = json.loads(out)["detections"]
         assert dets and all(x["position"] is None for x in dets)
+        assert all(0 <= x["score"] <= 1 for x in dets)
+    assert (tmp_path / "learned" / "l2_heat.png").exists()
 
 
 def test_detect_bad_input(capsys, aisle_files, tmp_path):
@@ -76,6 +78,10 @@ def test_detect_bad_input(capsys, aisle_files, tmp_path):
         (["--depth", str(d / "depth.png")], "--depth needs --camera-info"),
         (["--camera-info", str(tmp_path / "broken.yaml")], "key 'camera_matrix' is missing"),
         (["--pipeline", "magic"], "allowed: floor, thesis, learned"),
+        (["--pipeline", "learned", "--model", str(tmp_path / "none.onnx")],
+         "none.onnx: no such model file"),
+        (["--pipeline", "learned", "--model", str(tmp_path)], "is a folder"),
+        (["--pipeline", "learned", "--model", ""], "--model '': is empty"),
     ]
     for extra, words in cases:
         code, _, err = run(capsys, "detect-garbage", str(d / "rgb.png"), *extra,

@@ -68,7 +68,8 @@ def test_evaluate_prints_both_pipelines_and_writes_json_and_contact_sheets(capsy
         c = data["curves"][p]["iou"]
         assert 0 <= c["ap"] <= 1 and c["labels"] == 4
     learned = [d["score"] for r in per.values() for d in r["learned"]["detections"]]
-    assert min(learned, default=1.0) >= m["learned"]["operating_point"] > 0
+    assert learned and min(learned) >= m["learned"]["operating_point"] > 0
+    assert m["learned"]["found"] >= 3
 
 
 def test_evaluate_coco_labels_and_the_thesis_pipeline(capsys, small_set, tmp_path):

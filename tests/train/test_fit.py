@@ -38,9 +38,18 @@ def _tiny_set(root, n=8, seed=0):
 
 def test_the_split_is_by_name_and_the_weight_is_parsed(tmp_path):
     root = _tiny_set(tmp_path / "set", n=20)
-    a, b = load_set(root, 0.3), load_set(root, 0.3)
-    assert [s.name for s in a.val] == [s.name for s in b.val]
+    a = load_set(root, 0.3)
     assert 0 < len(a.val) < 20 and len(a.train) + len(a.val) == 20
+    # another folder holding some of the same names (other pixels, other companions):
+    # each name lands in the same split, whatever else the folder holds
+    other = _tiny_set(tmp_path / "other", n=20, seed=5)
+    for p in list((other / "images").iterdir())[::2]:
+        p.unlink()
+    b = load_set(other, 0.3)
+    split_a = {s.name: False for s in a.train} | {s.name: True for s in a.val}
+    for s in b.train + b.val:
+        assert split_a[s.name] == (s in b.val)
+    assert {s.name for s in load_set(root, 0.6).val} >= {s.name for s in a.val}
     assert parse_set(f"{root}:2.5") == (root, 2.5)
     assert parse_set(str(root)) == (root, 1.0)
 
@@ -79,7 +88,7 @@ def test_a_few_training_steps_lower_the_loss(tmp_path):
         loss.backward()
         opt.step()
     last, _ = batch_loss(net, images, boxes)
-    assert float(last) < 0.7 * float(first)
+    assert float(last.detach()) < 0.7 * float(first.detach())
 
 
 @pytest.mark.integration

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from floorsight.errors import InvalidImageError, ModelError
+from floorsight.errors import ConfigError, InvalidImageError, ModelError
 from floorsight.geometry.transform import Transform
 from floorsight.pipeline import GarbagePipeline, PosedFrame, mount_from_height_pitch
 from floorsight.pipeline.params import garbage_params_from_dict
@@ -74,6 +74,13 @@ def test_the_floor_gate_refuses_far_huge_and_off_floor_boxes():
 def test_bad_model_files_are_one_clear_error(tmp_path):
     with pytest.raises(ModelError, match="no such model file"):
         LitterModel(tmp_path / "none.onnx")
+    with pytest.raises(ModelError, match="is a folder"):
+        LitterModel(tmp_path)
+    with pytest.raises(ModelError, match="no such model file"):   # at build, not per frame
+        GarbagePipeline("learned", garbage_params_from_dict(
+            {"learned": {"model": str(tmp_path / "none.onnx")}}))
+    with pytest.raises(ConfigError, match="learned.model = 12: must be a string"):
+        garbage_params_from_dict({"learned": {"model": 12}}, "p.yaml")
     junk = tmp_path / "junk.onnx"
     junk.write_bytes(b"not a model at all")
     with pytest.raises(ModelError, match="not a readable ONNX model"):
@@ -138,3 +145,19 @@ def test_the_shipped_model_finds_litter_in_rendered_frames_it_was_not_trained_on
     assert seen >= 8
     assert found / seen >= 0.6, (found, seen)
     assert false <= 4
+
+
+def test_a_model_of_other_outputs_is_refused(tmp_path):
+    torch = pytest.importorskip("torch")
+
+    class TwoChannels(torch.nn.Module):
+        def forward(self, x):
+            y = torch.nn.functional.avg_pool2d(x, 4)
+            return y[:, :1], y[:, :2]          # box with 2 channels, not 4
+
+    path = tmp_path / "other.onnx"
+    torch.onnx.export(TwoChannels(), (torch.zeros(1, 3, 64, 64),), str(path), dynamo=False,
+                      input_names=["image"], output_names=["heat", "box"],
+                      dynamic_axes={"image": {2: "h", 3: "w"}}, opset_version=17)
+    with pytest.raises(ModelError, match="box"):
+        LitterModel(path)

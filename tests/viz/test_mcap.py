@@ -77,8 +77,8 @@ def test_a_patrol_reads_back_with_the_channels_and_counts_that_were_sent(tmp_pat
     last_map = decoded["/garbage_map"][-1]
     assert len(items) > 0
     assert sorted(e.id for e in last_map.entities) == sorted(f"item{t.id}" for t in items)
-    assert {e.texts[0].text for e in last_map.entities} == {f"#{t.id} {t.kind}"
-                                                            for t in items}
+    assert {e.texts[0].text for e in last_map.entities} == {
+        f"#{t.id} {t.kind} {t.score:.2f}" for t in items}
     tf = decoded["/tf"][-1]
     assert {(t.parent_frame_id, t.child_frame_id) for t in tf.transforms} == {
         ("map", BASE_FRAME), (BASE_FRAME, LASER_FRAME),

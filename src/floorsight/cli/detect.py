@@ -4,6 +4,7 @@ one picture through the one garbage pipeline, as a posed frame with the base at 
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -123,7 +124,7 @@ def detect_garbage(
         "floor more than 1 cm off; with no mount given, take the floor's."),
     pipeline: str = typer.Option("floor", help="floor, thesis or learned."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
-                                                              "thresholds."),
+                                       "thresholds (floor:, thesis:, learned:, map:)."),
     model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
                                       "pipeline (default: the shipped one)."),
     out: Path = typer.Option(Path("out/detect"), help="Folder for the step images."),
@@ -157,6 +158,9 @@ def detect_garbage(
     from floorsight.types import CameraInfo, Frame
     from floorsight.viz.draw import draw_detections, scored_label
 
+    if model is not None and pipeline != "learned":
+        print(f"floorsight: warning: --model is for the learned pipeline; the {pipeline} "
+              "pipeline does not use it", file=sys.stderr)
     gp = GarbagePipeline(pipeline, pipeline_params(params, model),
                          map_frame="base_footprint", check_mount=False)  # checked below
     profile = None

@@ -4,8 +4,9 @@ Runs garbage detection on every image (a photo alone: no depth, no camera model)
 detections against labelled boxes with the centroid rule of
 :mod:`floorsight.eval.labelled` (a label is found when a detection's centroid lies in its box
 grown 1.4x), prints recall, precision and false detections per image for the chosen pipeline
-and, beside it, the other one, with recall and precision by box overlap (one to one,
-intersection over union at least 0.5), and writes ``evaluation.json`` and contact sheets.
+and, beside it, the other ones, with recall and precision by box overlap (one to one,
+intersection over union at least 0.5) and AP50 over the detections' scores, and writes
+``evaluation.json``, ``pr_curve.png`` and contact sheets (with each detection's score).
 """
 
 from __future__ import annotations
@@ -99,14 +100,17 @@ def evaluate(
     order = [pipeline] + [p for p in PIPELINES if p != pipeline]
     # The learned pipeline runs at a low threshold for its curve; its operating point
     # (the model's, or learned.score_threshold) decides what counts as detected.
-    learned_op = gp.learned.score_threshold or load_model(gp.learned.model,
-                                                          gp.learned.threads).operating_point
+    learned_model = load_model(gp.learned.model, gp.learned.threads)
+    learned_op = gp.learned.score_threshold or learned_model.operating_point
+    seen_in_training = {n for names in (learned_model.meta.get("train_images") or {}).values()
+                        for n in names}
     curve_params = replace(gp.learned, score_threshold=min(0.05, learned_op))
     operating = {p: (learned_op if p == "learned" else 0.0) for p in order}
     scores: dict[str, list[Any]] = {p: [] for p in order}
     box_scores: dict[str, list[Any]] = {p: [] for p in order}
     scored: dict[str, list[list[tuple[float, float, float, float, float]]]] = \
         {p: [] for p in order}
+    centres: dict[str, list[list[tuple[float, float]]]] = {p: [] for p in order}
     sheets: dict[str, list[SheetImage]] = {p: [] for p in order}
     truths: list[list[LabelBox]] = []
     records = []
@@ -131,6 +135,7 @@ def evaluate(
             every = [(*(float(v) for v in c.blob.bbox), float(c.score or 0.0))
                      for c in seg.candidates]
             scored[p].append(every)           # type: ignore[arg-type]
+            centres[p].append([(c.blob.cx, c.blob.cy) for c in seg.candidates])
             kept = [c for c in seg.candidates if (c.score or 0.0) >= operating[p]]
             cents = [(c.blob.cx, c.blob.cy) for c in kept]
             s = score_image(truth, cents)
@@ -155,12 +160,16 @@ def evaluate(
         raise LabelError(f"--labels {labels}: labels none of the {len(images)} image(s) "
                          f"(expected {hint})")
     metrics: dict[str, dict[str, Any]] = {p: summarise(scores[p]).to_dict() for p in order}
-    curves = {p: (pr_curve(truths, scored[p], "iou"), pr_curve(truths, scored[p], "centroid"))
+    curves = {p: (pr_curve(truths, scored[p], "iou"),
+                  pr_curve(truths, scored[p], "centroid", centroids=centres[p]))
               for p in order}
     for p in order:
         by_box = summarise(box_scores[p])
         metrics[p].update(recall_iou50=by_box.recall, precision_iou50=by_box.precision,
                           ap50=curves[p][0].ap, operating_point=operating[p])
+    trained = [p.name for p in images if p.name in seen_in_training]
+    if trained:
+        metrics["learned"]["training_images"] = len(trained)
     folder = out_dir(out)
     sheet_paths = {}
     for p in order:
@@ -175,13 +184,16 @@ def evaluate(
     result = {"pipeline": pipeline, "label_format": fmt, "labels": str(labels),
               "rule": "a label is found when a detection's centroid lies in its box grown "
                       "1.4x about its centre; a detection finding no label is false; "
-                      "*_iou50: one to one, box intersection over union at least 0.5; "
-                      "ap50: PASCAL VOC average precision over the detections' scores",
+                      "*_iou50: one to one, box intersection over union at least 0.5, "
+                      "paired greedily by overlap; ap50: average precision over the "
+                      "detections' scores, paired greedily by score (COCO-style) at IoU "
+                      "0.5",
               "metrics": metrics, "contact_sheets": sheet_paths,
               "pr_curve": str(folder / "pr_curve.png"),
               "curves": {p: {"iou": c[0].to_dict(), "centroid": c[1].to_dict()}
                          for p, c in curves.items()},
-              "unlabelled_images": unlabelled, "images": records}
+              "unlabelled_images": unlabelled, "learned_training_images": trained,
+              "images": records}
     write_json(folder / "evaluation.json", result)
     from floorsight.viz.report import write_report
 
@@ -202,6 +214,9 @@ def evaluate(
                   + (f"; warning: {len(unlabelled)} not in the COCO file's images, "
                      "scored as having no litter" if unlabelled and coco is not None
                      else ""))
+    if trained:
+        console.print(f"warning: {len(trained)} of these images were in the learned model's "
+                      "training set: its numbers here are optimistic", soft_wrap=True)
     console.print(f"{'pipeline':<10} {'recall':>7} {'precision':>9} {'false/image':>11} "
                   f"{'detections':>10} {'R@IoU.5':>8} {'P@IoU.5':>8} {'AP50':>6} "
                   f"{'score>=':>7}", soft_wrap=True)

@@ -79,7 +79,8 @@ app.add_typer(dataset.app, name="dataset")
 
 #: Options that name a file or folder: an empty value would silently become "." (typer
 #: turns "" into Path(".")), so it is refused before parsing.
-PATH_OPTIONS = ("--out", "--presets", "--depth", "--camera-info", "--map", "--truth")
+PATH_OPTIONS = ("--out", "--presets", "--depth", "--camera-info", "--map", "--truth",
+                "--model")
 
 
 def reject_empty_paths(args: list[str]) -> None:

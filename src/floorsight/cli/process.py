@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import typer
@@ -24,7 +25,7 @@ def process(
     no_map: bool = typer.Option(False, "--no-map", help="Use no map, not even the bag's."),
     truth: Path | None = typer.Option(None, help="Ground truth JSON (from sim record)."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
-                                                              "thresholds."),
+                                       "thresholds (floor:, thesis:, learned:, map:)."),
     model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
                                       "pipeline (default: the shipped one)."),
     map_frame: str = typer.Option("map", help="Fixed frame (odom is used when absent)."),
@@ -51,6 +52,9 @@ def process(
     from floorsight.runs.results import write_results
     from floorsight.runs.views import GarbageViews, open_sink, server_url
 
+    if model is not None and pipeline != "learned":
+        print(f"floorsight: warning: --model is for the learned pipeline; the {pipeline} "
+              "pipeline does not use it", file=sys.stderr)
     gparams = pipeline_params(params, model)
     if no_map and map_yaml is not None:
         raise ConfigError("--map and --no-map: give one of them")

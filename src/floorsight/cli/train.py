@@ -48,6 +48,8 @@ def train(
         raise InvalidParameterError(f"--eval-every {eval_every}: allowed >= 1")
     if not 0.25 <= width <= 4:
         raise InvalidParameterError(f"--width {width}: allowed 0.25-4")
+    if limit is not None and limit < 1:
+        raise InvalidParameterError(f"--limit {limit}: allowed >= 1")
     try:
         import torch  # noqa: F401
     except ImportError as err:
@@ -66,10 +68,25 @@ def train(
         console.print(f"{s.name}: {len(s.train)} training, {len(s.val)} validation image(s), "
                       f"weight {weight:g}")
         loaded.append(s)
-    unknown = [r for r in real if r not in {s.name for s in loaded}]
+    names = [s.name for s in loaded]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InvalidParameterError(f"two sets are named {twice[0]!r} (a set is known by its "
+                                    "folder's name): rename one folder")
+    unknown = [r for r in real if r not in names]
     if unknown:
         raise InvalidParameterError(f"--real {unknown[0]}: not one of the sets "
-                                    f"({', '.join(s.name for s in loaded)})")
+                                    f"({', '.join(names)})")
+    if not any(s.train for s in loaded):
+        raise InvalidParameterError("no set has training images (all were held out: lower "
+                                    "--val-fraction or add images)")
+    for r in real:
+        if not next(s for s in loaded if s.name == r).val:
+            raise InvalidParameterError(f"--real {r}: no validation images to set the "
+                                        "operating point on (raise --val-fraction)")
+    if not any(s.val for s in loaded):
+        console.print("warning: no validation images (--val-fraction 0): the model ships "
+                      "with the default operating point 0.3, measured on nothing")
     cfg = TrainConfig(steps=steps, batch=batch, lr=lr, seed=seed, eval_every=eval_every,
                       width=width, real_sets=tuple(real))
     t0 = time.time()
@@ -89,7 +106,16 @@ def train(
     if resume and (folder / "checkpoint.pt").exists():
         import torch as _t
 
-        first = int(_t.load(folder / "checkpoint.pt", weights_only=True)["step"])
+        try:
+            state = _t.load(folder / "checkpoint.pt", weights_only=True)
+            first = int(state["step"])
+            was = float(state["config"]["width"])
+        except Exception as err:  # torch raises its own types for a damaged file
+            raise InvalidParameterError(f"--resume: {folder / 'checkpoint.pt'} is not a "
+                                        f"floorsight checkpoint ({str(err)[:120]})") from err
+        if was != width:
+            raise InvalidParameterError(f"--resume: the checkpoint is of a network of width "
+                                        f"{was:g}, not --width {width:g}")
     result = fit(loaded, folder, cfg, progress, resume)
     command = "floorsight train " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     write_model_card(folder, result, cfg, loaded, command, time.time() - t0)

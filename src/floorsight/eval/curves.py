@@ -2,13 +2,20 @@
 
 Two rules, as :mod:`floorsight.eval.labelled` has them:
 
-- ``iou`` (the object-detection benchmarks' rule, PASCAL VOC): detections are taken in
-  order of score, best first, over all images; each is matched to the unmatched label it
-  overlaps most, when that overlap (intersection over union) is at least 0.5, else it is
-  false. AP is the area under the precision envelope (all-point interpolation, VOC 2010+).
+- ``iou`` (the object-detection benchmarks' rule, greedy by score as COCO matches):
+  detections are taken in order of score, best first, over all images; each is matched to
+  the still unmatched label it overlaps most, when that overlap (intersection over union)
+  is at least 0.5, else it is false. (PASCAL VOC instead matches each detection to its best
+  label overall, and a detection whose best label is taken is false; the two differ only
+  where labels overlap each other.) AP is the area under the precision envelope
+  (all-point interpolation, as VOC 2010+ and COCO compute it), at IoU 0.5 ("AP50").
+  :func:`~floorsight.eval.labelled.score_boxes`, which gives ``evaluate``'s ``R@IoU.5``
+  at the operating point, pairs greedily by overlap instead: a box that overlaps two
+  labels may count for another one there.
 - ``centroid`` (the project's rule): a detection is a hit when its centroid lies in a
   label's box grown 1.4x; a label is found at a threshold when a detection of at least that
-  score lies in it.
+  score lies in it. The centroid is the box's centre unless ``centroids`` are given (the
+  rule-based pipelines' blob centroids, as ``evaluate`` scores them).
 
 At every threshold (each detection's score) the curve gives recall, precision and false
 detections per image; :func:`operating_point` picks the threshold of a curve.
@@ -68,18 +75,22 @@ class PRCurve:
                 "false_per_image": float(self.false_per_image[k])}
 
     def to_dict(self) -> dict[str, object]:
-        """JSON-friendly form (the curve thinned to at most 200 points)."""
-        step = max(1, len(self.thresholds) // 200)
+        """JSON-friendly form: the curve thinned to at most 200 points, its first and last
+        kept; recall None when there are no labels."""
+        n = len(self.thresholds)
+        k = np.unique(np.linspace(0, n - 1, min(n, 200)).round().astype(int)) if n else \
+            np.zeros(0, int)
         return {"rule": self.rule, "ap": self.ap, "labels": self.labels,
                 "images": self.images,
-                "thresholds": self.thresholds[::step].round(4).tolist(),
-                "recall": self.recall[::step].round(4).tolist(),
-                "precision": self.precision[::step].round(4).tolist(),
-                "false_per_image": self.false_per_image[::step].round(4).tolist()}
+                "thresholds": self.thresholds[k].round(4).tolist(),
+                "recall": self.recall[k].round(4).tolist() if self.labels else None,
+                "precision": self.precision[k].round(4).tolist(),
+                "false_per_image": self.false_per_image[k].round(4).tolist()}
 
 
 def pr_curve(truth: Sequence[Sequence[LabelBox]], detections: Sequence[Sequence[ScoredBox]],
-             rule: str = "iou", min_iou: float = 0.5, grow: float = GROW) -> PRCurve:
+             rule: str = "iou", min_iou: float = 0.5, grow: float = GROW,
+             centroids: Sequence[Sequence[tuple[float, float]]] | None = None) -> PRCurve:
     """The precision-recall curve of scored boxes over labelled images (module doc).
 
     Args:
@@ -88,6 +99,8 @@ def pr_curve(truth: Sequence[Sequence[LabelBox]], detections: Sequence[Sequence[
         rule: ``iou`` or ``centroid``.
         min_iou: the least overlap of a match (``iou``).
         grow: how many times the label boxes are grown (``centroid``).
+        centroids: per image, each detection's centroid (``centroid``; default: the box's
+            centre).
 
     Raises:
         InvalidParameterError: an unknown rule, or lists of different lengths.
@@ -121,7 +134,7 @@ def pr_curve(truth: Sequence[Sequence[LabelBox]], detections: Sequence[Sequence[
         seen = [np.zeros(len(t), bool) for t in truth]
         for k, (_, i, j) in enumerate(flat):
             x, y, w, h = detections[i][j][:4]
-            cx, cy = x + w / 2, y + h / 2
+            cx, cy = (x + w / 2, y + h / 2) if centroids is None else centroids[i][j]
             inside = [lab.contains(cx, cy, grow) for lab in truth[i]]
             hit[k] = any(inside)
             new = [m for m, yes in enumerate(inside) if yes and not seen[i][m]]
@@ -133,7 +146,7 @@ def pr_curve(truth: Sequence[Sequence[LabelBox]], detections: Sequence[Sequence[
     n = np.arange(1, len(flat) + 1)
     # One point per distinct threshold: the last detection of each score.
     last = np.r_[scores[1:] != scores[:-1], True] if len(flat) else np.zeros(0, bool)
-    recall = found / n_lab if n_lab else np.full(len(flat), np.nan)
+    recall = found / n_lab if n_lab else np.zeros(len(flat))   # reported as None
     precision = tp / np.maximum(n, 1)
     fpi = (n - tp) / max(n_img, 1)
     ap = _average_precision(recall[last], precision[last]) if n_lab else None
@@ -153,8 +166,9 @@ def _average_precision(recall: np.ndarray, precision: np.ndarray) -> float:
 
 def operating_point(curve: PRCurve, max_false_per_image: float = 0.3,
                     min_threshold: float = 0.05) -> float:
-    """The lowest threshold (most recall) whose false detections per image stay at or
-    under ``max_false_per_image``; the highest threshold of the curve when none does.
+    """The lowest threshold (most recall), not under ``min_threshold``, whose false
+    detections per image stay at or under ``max_false_per_image``; the highest threshold of
+    the curve when none does.
 
     Example:
         >>> from floorsight.eval.labelled import LabelBox

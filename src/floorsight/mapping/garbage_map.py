@@ -142,6 +142,7 @@ class GarbageItem:
     history: list[tuple[float, float, float, float, float, float]] = \
         field(default_factory=list)
     score: float | None = None
+    scored: int = 0
 
     @property
     def kind(self) -> str:
@@ -267,9 +268,9 @@ class GarbageMap:
     def _note(self, t: GarbageItem, d: Detection, weight: float) -> None:
         t.kinds[d.kind] += 1
         if d.score is not None:
-            # the track's score: the mean of its sightings' scores
-            n = t.sightings
-            t.score = d.score if t.score is None else t.score + (d.score - t.score) / n
+            # the track's score: the mean of its scored sightings' scores
+            t.scored += 1
+            t.score = d.score if t.score is None else t.score + (d.score - t.score) / t.scored
         t.colour_bgr = d.colour_bgr
         if d.length_m is not None and d.width_m is not None:
             t.size_m = (d.length_m, d.width_m)
@@ -353,8 +354,9 @@ class GarbageMap:
                 if a.score is None or b.score is None:
                     a.score = a.score if b.score is None else b.score
                 else:
-                    a.score = (a.score * a.sightings + b.score * b.sightings) / \
-                        (a.sightings + b.sightings)
+                    a.score = (a.score * a.scored + b.score * b.scored) / \
+                        max(1, a.scored + b.scored)
+                a.scored += b.scored
                 a.sightings += b.sightings
                 a.kinds.update(b.kinds)
                 a.first_ns, a.last_ns = min(a.first_ns, b.first_ns), max(a.last_ns, b.last_ns)
@@ -405,6 +407,9 @@ class GarbageMap:
                 size = it.get("size_m")
                 t.size_m = None if size is None else (float(size[0]), float(size[1]))
                 t.height_m = it.get("height_m")
+                score = it.get("score")
+                t.score = None if score is None else float(score)
+                t.scored = 0 if score is None else t.sightings
                 b, g, r = (float(v) for v in it.get("colour_bgr", (0, 0, 0)))
                 t.colour_bgr = (b, g, r)
                 gm._tracks.append(t)
@@ -428,13 +433,14 @@ class GarbageMap:
         }
 
     def to_csv(self) -> str:
-        """The confirmed items as CSV: id, x, y, kind, sightings, first/last seen."""
+        """The confirmed items as CSV: id, x, y, kind, sightings, first/last seen, score."""
         buf = io.StringIO()
         w = csv.writer(buf)
-        w.writerow(["id", "x", "y", "kind", "sightings", "first_seen_ns", "last_seen_ns"])
+        w.writerow(["id", "x", "y", "kind", "sightings", "first_seen_ns", "last_seen_ns",
+                    "score"])
         for t in self.items():
             w.writerow([t.id, f"{t.x:.4f}", f"{t.y:.4f}", t.kind, t.sightings, t.first_ns,
-                        t.last_ns])
+                        t.last_ns, "" if t.score is None else f"{t.score:.3f}"])
         return buf.getvalue()
 
 

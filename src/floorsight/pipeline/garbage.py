@@ -32,7 +32,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from floorsight.errors import FloorsightError, InvalidImageError, InvalidParameterError
+from floorsight.errors import (
+    FloorsightError,
+    InvalidImageError,
+    InvalidParameterError,
+    ModelError,
+)
 from floorsight.geometry.camera import depth_cloud
 from floorsight.geometry.plane import (
     MountCheck,
@@ -54,7 +59,7 @@ from floorsight.vision.garbage import (
     segment_floor,
     segment_thesis,
 )
-from floorsight.vision.learned import segment_learned
+from floorsight.vision.learned import load_model, segment_learned
 
 log = logging.getLogger(__name__)
 
@@ -292,6 +297,7 @@ class GarbagePipeline:
 
     Raises:
         InvalidParameterError: an unknown pipeline name.
+        ModelError: the learned pipeline's model is missing or not a litter model.
     """
 
     def __init__(self, name: str = "floor", params: GarbageParams | None = None,
@@ -304,6 +310,10 @@ class GarbagePipeline:
         self.params = params if params is not None else GarbageParams()
         if not isinstance(self.params, GarbageParams):
             raise InvalidParameterError("params must be a GarbageParams")
+        if name == "learned":
+            # the model is loaded (and checked) now: a missing or broken model is an error
+            # before any frame is read, not a run that skips every frame
+            load_model(self.params.learned.model, self.params.learned.threads)
         self.map = GarbageMap(self.params.map, grid, frame_id=map_frame)
         self.use_depth = use_depth
         self.mount_checker = MountChecker() if check_mount and name != "thesis" else None
@@ -354,6 +364,8 @@ class GarbagePipeline:
             posed = replace(posed, T_base_cam=T)
         try:
             seg = self.segment(posed, keep_steps)
+        except ModelError:
+            raise                               # the run's model, not this frame
         except FloorsightError as err:
             self._skip("bad_frame", posed.stamp_ns, err)
             return None

@@ -74,6 +74,12 @@ def _coerce(source: str, key: str, value: Any, default: Any) -> Any:
         if not math.isfinite(value):
             raise bad("must be a finite number")
         return float(value)
+    if isinstance(default, str):
+        if value is None:
+            return ""
+        if not isinstance(value, str):
+            raise bad("must be a string (a path)")
+        return value
     if isinstance(default, tuple):
         if not isinstance(value, list | tuple) or len(value) != len(default):
             raise bad(f"must be a list of {len(default)} numbers")

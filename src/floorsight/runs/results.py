@@ -152,7 +152,7 @@ def write_results(out: Path, run: GarbageRun, truth: np.ndarray | None = None,
         thumb = run.best_view(t.x, t.y)
         report_items.append(ReportItem(t.id, t.kind, t.x, t.y, t.sightings,
                                        thumb if thumb is not None
-                                       else map_crop(plan_grid, t.x, t.y)))
+                                       else map_crop(plan_grid, t.x, t.y), t.score))
     order = " → ".join(f"#{i}" for i in route.to_dict([t.id for t in items])["order"])  # type: ignore[attr-defined]
     info = run_info or {}
     write_report(

@@ -7,8 +7,8 @@ loss on the heat map plus L1 on the box at item centres. Every ``eval_every`` st
 network is scored on each folder's validation split exactly as the shipped model runs
 (:func:`floorsight.vision.learned.detect_boxes`), a checkpoint is written atomically, and
 one JSON line is appended to ``train_log.jsonl``. The operating point (the score threshold)
-is the lowest whose false detections per image on the real validation images stay at or
-under ``max_false_per_image``.
+is, of each real folder's lowest threshold whose false detections per image on its
+validation images stay at or under ``max_false_per_image``, the strictest.
 
 Example:
     >>> import torch
@@ -170,7 +170,10 @@ def train(sets: list[LabelledSet], out: Path, cfg: TrainConfig,
         "input_long_side": cfg.long_side, "parameters": parameter_count(net),
         "config": asdict(cfg), "validation": result.validation,
         "trained_on": {s.name: {"train": len(s.train), "val": len(s.val), "weight": s.weight}
-                       for s in sets}})
+                       for s in sets},
+        # the real photos it was trained on, so that evaluate can say when it scores them
+        "train_images": {s.name: sorted(smp.name for smp in s.train) for s in sets
+                         if s.name in cfg.real_sets}})
     return result
 
 

@@ -951,7 +951,7 @@ def segment(pipeline: str, bgr: np.ndarray, camera: CameraInfo | None = None,
     image.
 
     Args:
-        pipeline: ``floor`` or ``thesis``.
+        pipeline: ``floor``, ``thesis`` or ``learned``.
         bgr: the colour image.
         camera, T_base_cam, depth: the camera model, its mount and registered depth (see
             :func:`segment_floor`); the thesis pipeline uses none of them.

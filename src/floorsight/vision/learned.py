@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 import cv2
 import numpy as np
 
-from floorsight.errors import InvalidImageError, InvalidParameterError, ModelError
+from floorsight.errors import InvalidImageError, ModelError
 from floorsight.geometry.camera import floor_points, pixel_rays
 from floorsight.geometry.transform import Transform
 from floorsight.types import CameraInfo
@@ -59,7 +59,8 @@ class LearnedParams:
         model: path of an ONNX model; empty for the shipped one.
         score_threshold: the operating point: peaks of lower score are dropped (0 takes
             the model's own operating point, stored in its metadata).
-        input_long_side: the image is shrunk to this long side before the network.
+        input_long_side: the image is shrunk to this long side before the network (0: the
+            model's own, from its metadata).
         nms_iou: boxes overlapping a better one by more than this are the same item.
         max_detections: at most this many per image.
         max_distance / min_size / max_size / max_height: the floor gate (metres), with a
@@ -69,7 +70,7 @@ class LearnedParams:
 
     model: str = ""
     score_threshold: float = 0.0
-    input_long_side: int = 416
+    input_long_side: int = 0
     nms_iou: float = 0.4
     max_detections: int = 50
     max_distance: float = 4.0
@@ -82,8 +83,9 @@ class LearnedParams:
         if not 0.0 <= self.score_threshold < 1.0:
             raise ValueError(f"score_threshold = {self.score_threshold}: allowed 0 <= t < 1 "
                              "(0: the model's own operating point)")
-        if not 64 <= self.input_long_side <= 1280:
-            raise ValueError(f"input_long_side = {self.input_long_side}: allowed 64-1280")
+        if not (self.input_long_side == 0 or 64 <= self.input_long_side <= 1280):
+            raise ValueError(f"input_long_side = {self.input_long_side}: allowed 64-1280 "
+                             "(0: the model's own)")
         if not 0.0 < self.nms_iou <= 1.0:
             raise ValueError(f"nms_iou = {self.nms_iou}: allowed 0 < iou <= 1")
         if not 1 <= self.max_detections <= 1000:
@@ -218,6 +220,8 @@ class LitterModel:
         import onnxruntime as ort
 
         self.path = Path(path) if path else shipped_model_path()
+        if self.path.is_dir():
+            raise ModelError(f"{self.path}: is a folder; give the .onnx file")
         if not self.path.is_file():
             raise ModelError(f"{self.path}: no such model file")
         opts = ort.SessionOptions()
@@ -230,27 +234,52 @@ class LitterModel:
         except Exception as err:  # onnxruntime raises its own types for bad files
             raise ModelError(f"{self.path}: not a readable ONNX model "
                              f"({str(err).splitlines()[0][:120]})") from err
-        names = [o.name for o in self.session.get_outputs()]
-        if names[:2] != ["heat", "box"]:
-            raise ModelError(f"{self.path}: outputs {names}; a litter model has heat, box")
+        names = {o.name for o in self.session.get_outputs()}
+        if not {"heat", "box"} <= names:
+            raise ModelError(f"{self.path}: outputs {sorted(names)}; a litter model has "
+                             "heat and box")
         meta = self.session.get_modelmeta().custom_metadata_map
         self.meta: dict[str, Any] = {k: _parse(v) for k, v in meta.items()}
-        self.stride = int(self.meta.get("stride", STRIDE))
-        self.operating_point = float(self.meta.get("score_threshold", 0.3))
         self.input_name = self.session.get_inputs()[0].name
+        try:
+            self.stride = int(self.meta.get("stride", STRIDE))
+            self.operating_point = float(self.meta.get("score_threshold", 0.3))
+            self.long_side = int(self.meta.get("input_long_side", 416))
+        except (TypeError, ValueError) as err:
+            raise ModelError(f"{self.path}: metadata stride, score_threshold or "
+                             f"input_long_side is not a number ({err})") from err
+        if not 0 < self.operating_point < 1:
+            raise ModelError(f"{self.path}: score_threshold {self.operating_point} in its "
+                             "metadata: must be in (0, 1)")
+        # One small run checks the input, the outputs' shapes and the stride.
+        heat, box = self.outputs(np.zeros((1, 3, 64, 64), np.float32))
+        cells = 64 // max(self.stride, 1)
+        if (self.stride not in (1, 2, 4, 8, 16, 32) or heat.shape != (1, 1, cells, cells)
+                or box.shape != (1, 4, cells, cells)):
+            raise ModelError(f"{self.path}: a 64x64 input gives heat {heat.shape} and box "
+                             f"{box.shape}; stride {self.stride} needs (1, 1, {cells}, "
+                             f"{cells}) and (1, 4, {cells}, {cells})")
 
     def outputs(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The raw ``heat`` and ``box`` outputs of an input tensor (:func:`to_input`)."""
-        heat, box = self.session.run(["heat", "box"], {self.input_name: x})
-        return heat, box
+        """The raw ``heat`` and ``box`` outputs of an input tensor (:func:`to_input`).
 
-    def detect(self, bgr: np.ndarray, score_threshold: float = 0.0, long_side: int = 416,
+        Raises:
+            ModelError: onnxruntime refuses the input (a model of fixed or other input).
+        """
+        try:
+            heat, box = self.session.run(["heat", "box"], {self.input_name: x})
+        except Exception as err:  # onnxruntime's own error types
+            raise ModelError(f"{self.path}: cannot run on a {x.shape} input "
+                             f"({str(err).splitlines()[0][:160]})") from err
+        return np.asarray(heat), np.asarray(box)
+
+    def detect(self, bgr: np.ndarray, score_threshold: float = 0.0, long_side: int = 0,
                nms_iou: float = 0.4, max_detections: int = 50) -> list[BoxDetection]:
         """Detections in ``bgr``'s pixels, best first (``score_threshold`` 0: the model's
-        operating point)."""
+        operating point; ``long_side`` 0: the model's input size)."""
         return detect_boxes(self.outputs, bgr, self.stride,
-                            score_threshold or self.operating_point, long_side, nms_iou,
-                            max_detections)
+                            score_threshold or self.operating_point,
+                            long_side or self.long_side, nms_iou, max_detections)
 
 
 def detect_boxes(run: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
@@ -356,24 +385,18 @@ def gate(d: BoxDetection, camera: CameraInfo, T_base_cam: Transform,
 
 def _box_points(camera: CameraInfo, depth: np.ndarray, T_base_cam: Transform,
                 d: BoxDetection, samples: int = 12) -> np.ndarray:
-    """Base-frame points of the middle of a box (its central 60 %, sampled on a grid),
-    where depth is valid."""
+    """Base-frame points of a box, sampled on a grid over its middle 60 % across and from
+    20 % below its top to its foot, where depth is valid (the foot's rows hold the item's
+    lowest points, which say whether it stands on the floor)."""
     H, W = depth.shape[:2]
     us = np.clip(d.cx + d.w * np.linspace(-0.3, 0.3, samples), 0, W - 1)
-    vs = np.clip(d.cy + d.h * np.linspace(-0.3, 0.3, samples), 0, H - 1)
+    vs = np.clip(d.cy + d.h * np.linspace(-0.3, 0.48, samples), 0, H - 1)
     u, v = np.meshgrid(us, vs)
     z = np.asarray(depth, np.float64)[v.astype(int), u.astype(int)].reshape(-1)
     ok = np.isfinite(z) & (z > 0)
     rays = pixel_rays(camera, u.reshape(-1)[ok], v.reshape(-1)[ok])
     pts: np.ndarray = T_base_cam.apply(rays * z[ok, None]) if ok.any() else np.zeros((0, 3))
     return pts.reshape(-1, 3)
-
-
-def check_params(params: LearnedParams) -> LearnedParams:
-    """``params`` if they are :class:`LearnedParams`, else an error."""
-    if not isinstance(params, LearnedParams):
-        raise InvalidParameterError("learned parameters must be a LearnedParams")
-    return params
 
 
 def segment_learned(bgr: np.ndarray, camera: CameraInfo | None = None,
@@ -410,7 +433,7 @@ def segment_learned(bgr: np.ndarray, camera: CameraInfo | None = None,
         raise InvalidImageError(f"depth image is {depth.shape[1]}x{depth.shape[0]}, the "
                                 f"colour image {W}x{H}")
     model = load_model(params.model, params.threads)
-    x, scale = to_input(bgr, params.input_long_side)
+    x, scale = to_input(bgr, params.input_long_side or model.long_side)
     heat, box = model.outputs(x)
     thr = params.score_threshold or model.operating_point
     found = suppress(decode(heat, box, model.stride, thr, 4 * params.max_detections),

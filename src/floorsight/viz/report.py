@@ -2,8 +2,8 @@
 
 The page holds the metrics table (every number of ``metrics.json``, flattened to dotted keys),
 the pictures of the folder (garbage map, trajectory, error plots, annotated frames) linked
-relatively, and one thumbnail per mapped item (id, kind, position, sightings) embedded as a
-PNG data URI. It needs nothing from the network: no fonts, scripts or style sheets from
+relatively, and one thumbnail per mapped item (id, kind, position, sightings, score) embedded
+as a PNG data URI. It needs nothing from the network: no fonts, scripts or style sheets from
 elsewhere, so it opens offline and, with its responsive CSS, on a phone.
 
 Each number of the table carries ``data-key`` (the dotted key in ``metrics.json``) and
@@ -45,6 +45,7 @@ class ReportItem:
     y: float
     sightings: int
     thumbnail: np.ndarray | None = None
+    score: float | None = None
 
 
 def flatten_metrics(metrics: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
@@ -247,7 +248,9 @@ def write_report(out: Path, title: str, metrics: Mapping[str, Any],
                    if it.thumbnail is not None and it.thumbnail.size else "")
             cards.append(f'<div class="item" data-item="{it.id}">{img}<b>#{it.id}</b> '
                          f"{esc(it.kind)}<br>x {it.x:.2f} m, y {it.y:.2f} m<br>"
-                         f"{it.sightings} sightings</div>")
+                         f"{it.sightings} sightings"
+                         + ("" if it.score is None else f", score {it.score:.2f}")
+                         + "</div>")
         parts.append(f"<h2>Mapped items ({len(items)})</h2><div class=\"grid\">"
                      + "".join(cards) + "</div>")
     shown = [(c, r) for c, r in frames if (out / r).is_file()]
