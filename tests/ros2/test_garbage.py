@@ -30,8 +30,9 @@ SECONDS = 8.0
 
 # The offline pipeline: the one path, on the frames the node recorded, with the map the
 # bridge published (as map_server's) and the node used.
-def offline_pipeline(T_base_cam: Transform) -> GarbagePipeline:
-    return GarbagePipeline("floor", grid=occupancy_from_world(load_world("supermarket_aisle")))
+def offline_pipeline(T_base_cam: Transform, pipeline: str = "floor") -> GarbagePipeline:
+    return GarbagePipeline(pipeline,
+                           grid=occupancy_from_world(load_world("supermarket_aisle")))
 
 
 def run_offline(gp: GarbagePipeline, frame: Frame, T_map_base: Transform,
@@ -57,14 +58,20 @@ def test_ros2_garbage_detector_maps_from_a_camera_without_depth(
     detect_and_compare(procs, dds_domain, tmp_path, ["-p", "depth:=false"], with_depth=False)
 
 
+def test_ros2_garbage_detector_runs_the_learned_pipeline(
+        procs: Procs, dds_domain: int, tmp_path: Path) -> None:
+    """-p pipeline:=learned: the network in the live node maps what it maps offline."""
+    detect_and_compare(procs, dds_domain, tmp_path, [], with_depth=True, pipeline="learned")
+
+
 def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_args: list[str],
-                       with_depth: bool) -> None:
+                       with_depth: bool, pipeline: str = "floor") -> None:
     """The detector on the bridge's aisle drive; its map against the offline pipeline's on
     the frames it kept."""
     rec = tmp_path / "rec"
     d = str(dds_domain)
     detector = procs.start("ros2", "garbage_detector", "--domain-id", d, "--ros-args",
-                           "-p", f"record:={rec}", "-p", "pipeline:=floor",
+                           "-p", f"record:={rec}", "-p", f"pipeline:={pipeline}",
                            name="garbage_detector")
     bridge = procs.start("ros2", "sim_bridge", "--domain-id", d, "--ros-args",
                          "-p", "world:=supermarket_aisle", "-p", "profile:=d435_floor",
@@ -119,7 +126,7 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
     for f in files:
         frame, T_map_base, T_base_cam = load_frame(f)
         if offline is None:
-            offline = offline_pipeline(T_base_cam)
+            offline = offline_pipeline(T_base_cam, pipeline)
         run_offline(offline, frame, T_map_base, T_base_cam)
     assert offline is not None
     np.testing.assert_allclose(offline.positions(), live, atol=1e-9)

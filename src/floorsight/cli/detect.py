@@ -122,7 +122,9 @@ def detect_garbage(
         "from the floor plane seen in depth (the recorded mount is rarely exact to 2 cm). "
         "Default: check the mount given against the floor and correct it when it puts the "
         "floor more than 1 cm off; with no mount given, take the floor's."),
-    pipeline: str = typer.Option("floor", help="floor, thesis or learned."),
+    pipeline: str = typer.Option("auto", help="floor, thesis, learned, or auto: floor with "
+                                 "a camera model, learned for a photo alone (the better of "
+                                 "the two on real photos, docs/garbage.md)."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                        "thresholds (floor:, thesis:, learned:, map:)."),
     model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
@@ -158,6 +160,8 @@ def detect_garbage(
     from floorsight.types import CameraInfo, Frame
     from floorsight.viz.draw import draw_detections, scored_label
 
+    if pipeline == "auto":
+        pipeline = "floor" if (camera_info or hfov or robot or mount or depth) else "learned"
     if model is not None and pipeline != "learned":
         print(f"floorsight: warning: --model is for the learned pipeline; the {pipeline} "
               "pipeline does not use it", file=sys.stderr)

@@ -55,8 +55,8 @@ def evaluate(
     inputs: list[Path] = typer.Argument(..., help="Images, or folders of images."),
     labels: Path = typer.Option(..., help="YOLO: folder of NAME.txt; COCO: the JSON file."),
     fmt: str = typer.Option("yolo", "--format", help="Label format: yolo or coco."),
-    pipeline: str = typer.Option("floor", help="Pipeline to evaluate: floor, thesis or "
-                                 "learned."),
+    pipeline: str = typer.Option("learned", help="Pipeline to evaluate: learned (the "
+                                 "best on real photos, docs/garbage.md), floor or thesis."),
     params: Path | None = typer.Option(None, "--params", help="YAML file of pipeline "
                                        "thresholds (learned.model: another ONNX model)."),
     model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "

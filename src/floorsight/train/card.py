@@ -28,12 +28,22 @@ def table_row(v: dict[str, object], name: str) -> str:
             f"{_f(v['recall'])} | {_f(v['precision'])} | {_f(v['false_per_image'], 2)} |")
 
 
+def _made_by(root: Path) -> str:
+    """The command that made a simulated set (its ``dataset.json``), or ''."""
+    try:
+        return str(json.loads((root / "dataset.json").read_text())["command"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return ""
+
+
 def write_model_card(folder: Path, result: TrainResult, cfg: TrainConfig,
                      sets: list[LabelledSet], command: str, seconds: float) -> Path:
     """``folder/model_card.md`` for a finished run."""
     rows = "\n".join(table_row(v, n) for n, v in result.validation.items())
     data = "\n".join(f"| {s.name} | {len(s.train)} | {len(s.val)} | {s.weight:g} |"
                      for s in sets)
+    made = [f"- {s.name}: `{_made_by(s.root)}`" for s in sets if _made_by(s.root)]
+    made_text = ("\nSimulated sets were made by:\n\n" + "\n".join(made) + "\n") if made else ""
     last = result.log[-1] if result.log else {}
     text = f"""# litter_centernet: the learned litter detector
 
@@ -50,8 +60,10 @@ Output: boxes with a score in 0-1; the operating point is score >= {result.thres
 |---|---|---|---|
 {data}
 
-Validation images are chosen by a hash of the file name (never by order or seed).
-
+Validation images are chosen by a hash of the file name (never by order or seed); the
+names of the real photos trained on are in the model's metadata (`train_images`), and
+`floorsight evaluate` warns when it scores any of them.
+{made_text}
 ## Validation (held-out images, at the operating point)
 
 Recall and precision by the centroid rule (a label is found when a detection's centroid

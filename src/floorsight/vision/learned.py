@@ -66,6 +66,10 @@ class LearnedParams:
         max_distance / min_size / max_size / max_height: the floor gate (metres), with a
             camera model and mount.
         threads: onnxruntime's intra-op threads (1: one core, as on a robot's spare core).
+        photo_floor: for a photo alone (no camera model), keep only boxes whose foot reaches
+            the floor found in the picture (:func:`~floorsight.vision.floor_region.
+            floor_region`'s extent), when that floor covers at least 5 % of it; things on
+            walls, shelves and desks are not litter on the floor.
     """
 
     model: str = ""
@@ -78,6 +82,7 @@ class LearnedParams:
     max_size: float = 0.6
     max_height: float = 0.3
     threads: int = 1
+    photo_floor: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.score_threshold < 1.0:
@@ -198,11 +203,14 @@ def to_input(bgr: np.ndarray, long_side: int) -> tuple[np.ndarray, float]:
     H, W = bgr.shape[:2]
     iw, ih, scale = input_size(W, H, long_side)
     w, h = max(1, round(W * scale)), max(1, round(H * scale))
-    small = bgr if (w, h) == (W, H) else cv2.resize(bgr, (w, h), interpolation=cv2.INTER_AREA)
-    canvas = np.full((ih, iw, 3), 114, np.uint8)
-    canvas[:h, :w] = small
-    rgb = canvas[:, :, ::-1].transpose(2, 0, 1)[None]
-    return np.ascontiguousarray(rgb, np.float32), scale
+    # area averaging as in training; bilinear within 10 % of the size (the same pixels, at
+    # a fraction of the cost of a non-integer area resize)
+    interp = cv2.INTER_AREA if scale < 0.9 else cv2.INTER_LINEAR
+    small = bgr if (w, h) == (W, H) else cv2.resize(bgr, (w, h), interpolation=interp)
+    canvas = cv2.copyMakeBorder(small, 0, ih - h, 0, iw - w, cv2.BORDER_CONSTANT,
+                                value=(114, 114, 114))
+    blob: np.ndarray = cv2.dnn.blobFromImage(canvas, swapRB=True)   # 1 x 3 x H x W float32
+    return blob, scale
 
 
 class LitterModel:
@@ -342,25 +350,44 @@ class FloorGate:
 
 def gate(d: BoxDetection, camera: CameraInfo, T_base_cam: Transform,
          depth: np.ndarray | None, params: LearnedParams) -> FloorGate:
-    """Check one detection against the floor (see the module doc).
+    """Check one detection against the floor (:func:`gate_all` of one)."""
+    return gate_all([d], camera, T_base_cam, depth, params)[0][0]
 
-    The foot of the box (its bottom edge's centre) meets the floor plane; the bottom edge's
+
+def gate_all(dets: list[BoxDetection], camera: CameraInfo, T_base_cam: Transform,
+             depth: np.ndarray | None, params: LearnedParams
+             ) -> list[tuple[FloorGate, np.ndarray | None]]:
+    """Check detections against the floor (see the module doc), all rays at once.
+
+    The foot of a box (its bottom edge's centre) meets the floor plane; the bottom edge's
     two ends give the real width. With depth, the box's points give its height above the
     floor, and an item whose lowest points float above the floor (goods on a shelf) or
     that is higher than ``max_height`` is refused.
 
     Returns:
-        The floor position (base frame, the foot moved back by half the width, at most
-        5 cm, towards the item's middle), the width in metres, the height, and None as the
-        reason when it passes.
+        Per detection: the floor position (base frame, the foot moved back by half the
+        width, at most 5 cm, towards the item's middle; with depth the median of its points
+        when it stands up), the width in metres, the height, and None as the reason when
+        it passes; and its base-frame points with depth (else None).
     """
-    x, y, w, h = d.xywh
-    foot = y + h
-    pts = floor_points(camera, T_base_cam, np.array([d.cx, x, x + w]),
-                       np.array([foot, foot, foot]))
+    if not dets:
+        return []
+    u = np.array([[d.cx, d.cx - d.w / 2, d.cx + d.w / 2] for d in dets]).reshape(-1)
+    v = np.repeat([d.cy + d.h / 2 for d in dets], 3)
+    feet = floor_points(camera, T_base_cam, u, v).reshape(len(dets), 3, 3)
+    clouds = _box_points_all(camera, depth, T_base_cam, dets) if depth is not None \
+        else [None] * len(dets)
+    cam_xy = T_base_cam.t[:2]
+    out: list[tuple[FloorGate, np.ndarray | None]] = []
+    for pts, pb in zip(feet, clouds, strict=True):
+        out.append((_gate_one(pts, pb, cam_xy, params), pb))
+    return out
+
+
+def _gate_one(pts: np.ndarray, pb: np.ndarray | None, cam_xy: np.ndarray,
+              params: LearnedParams) -> FloorGate:
     if not np.isfinite(pts).all():
         return FloorGate(None, None, None, "above_horizon")
-    cam_xy = T_base_cam.t[:2]
     rng = float(np.linalg.norm(pts[0, :2] - cam_xy))
     if rng > params.max_distance:
         return FloorGate(None, None, None, "far")
@@ -371,32 +398,46 @@ def gate(d: BoxDetection, camera: CameraInfo, T_base_cam: Transform,
     n = float(np.linalg.norm(away))
     xy = pts[0, :2] + (away / n * min(width / 2, 0.05) if n > 1e-6 else 0.0)
     height = None
-    if depth is not None:
-        pb = _box_points(camera, depth, T_base_cam, d)
-        if len(pb) >= 5:
-            z = pb[:, 2]
-            lo, hi = float(np.percentile(z, 5)), float(np.percentile(z, 95))
-            height = max(0.0, hi)
-            if lo > 0.05 or hi > params.max_height:
-                return FloorGate(None, width, height, "off_floor")
-            xy = np.median(pb[:, :2], axis=0) if hi > 0.02 else xy
+    if pb is not None and len(pb) >= 5:
+        z = pb[:, 2]
+        lo, hi = (float(q) for q in np.percentile(z, [5, 95]))
+        height = max(0.0, hi)
+        if lo > 0.05 or hi > params.max_height:
+            return FloorGate(None, width, height, "off_floor")
+        xy = np.median(pb[:, :2], axis=0) if hi > 0.02 else xy
     return FloorGate((float(xy[0]), float(xy[1])), width, height, None)
 
 
-def _box_points(camera: CameraInfo, depth: np.ndarray, T_base_cam: Transform,
-                d: BoxDetection, samples: int = 12) -> np.ndarray:
-    """Base-frame points of a box, sampled on a grid over its middle 60 % across and from
-    20 % below its top to its foot, where depth is valid (the foot's rows hold the item's
-    lowest points, which say whether it stands on the floor)."""
+def _foot_on_floor(d: BoxDetection, top: np.ndarray, height: int) -> bool:
+    """Whether a box's bottom edge reaches the floor's extent (whose top edge is ``top``,
+    a row per column) under any of its middle columns, within a quarter of the box's height
+    or 2 % of the picture."""
+    W = len(top)
+    x0 = int(np.clip(d.cx - d.w / 4, 0, W - 1))
+    x1 = int(np.clip(d.cx + d.w / 4, x0, W - 1))
+    foot = d.cy + d.h / 2
+    return bool(foot >= float(top[x0:x1 + 1].min()) - max(0.25 * d.h, 0.02 * height))
+
+
+def _box_points_all(camera: CameraInfo, depth: np.ndarray, T_base_cam: Transform,
+                    dets: list[BoxDetection], samples: int = 12) -> list[np.ndarray]:
+    """Base-frame points of each box, sampled on a grid over its middle 60 % across and
+    from 20 % below its top to its foot, where depth is valid (the foot's rows hold the
+    item's lowest points, which say whether it stands on the floor); one ray computation
+    for all boxes."""
     H, W = depth.shape[:2]
-    us = np.clip(d.cx + d.w * np.linspace(-0.3, 0.3, samples), 0, W - 1)
-    vs = np.clip(d.cy + d.h * np.linspace(-0.3, 0.48, samples), 0, H - 1)
-    u, v = np.meshgrid(us, vs)
-    z = np.asarray(depth, np.float64)[v.astype(int), u.astype(int)].reshape(-1)
+    ku, kv = np.linspace(-0.3, 0.3, samples), np.linspace(-0.3, 0.48, samples)
+    us = np.clip(np.array([d.cx + d.w * ku for d in dets]), 0, W - 1)      # N x s
+    vs = np.clip(np.array([d.cy + d.h * kv for d in dets]), 0, H - 1)
+    u = np.repeat(us[:, None, :], samples, axis=1).reshape(-1)           # N x s x s
+    v = np.repeat(vs[:, :, None], samples, axis=2).reshape(-1)
+    z = np.asarray(depth, np.float64)[v.astype(int), u.astype(int)]
     ok = np.isfinite(z) & (z > 0)
-    rays = pixel_rays(camera, u.reshape(-1)[ok], v.reshape(-1)[ok])
-    pts: np.ndarray = T_base_cam.apply(rays * z[ok, None]) if ok.any() else np.zeros((0, 3))
-    return pts.reshape(-1, 3)
+    pts = np.full((len(z), 3), np.nan)
+    if ok.any():
+        pts[ok] = T_base_cam.apply(pixel_rays(camera, u[ok], v[ok]) * z[ok, None])
+    per = pts.reshape(len(dets), samples * samples, 3)
+    return [p[np.isfinite(p[:, 0])] for p in per]
 
 
 def segment_learned(bgr: np.ndarray, camera: CameraInfo | None = None,
@@ -441,26 +482,36 @@ def segment_learned(bgr: np.ndarray, camera: CameraInfo | None = None,
     cands = []
     rejected: dict[str, int] = {}
     mask = np.zeros((H, W), np.uint8)
+    top = None
+    if camera is None and params.photo_floor and found:
+        from floorsight.vision.floor_region import floor_region
+
+        region = floor_region(bgr)
+        top = region.top if region.fraction >= 0.05 else None
+    kept: list[BoxDetection] = []
     for d0 in found[:params.max_detections]:
         d = BoxDetection(d0.cx / scale, d0.cy / scale, d0.w / scale, d0.h / scale, d0.score)
         if not (0 <= d.cx < W and 0 <= d.cy < H):
             continue
+        if top is not None and not _foot_on_floor(d, top, H):
+            rejected["off_floor"] = rejected.get("off_floor", 0) + 1
+            continue
+        kept.append(d)
+    gates: list[tuple[FloorGate, np.ndarray | None]]
+    if camera is not None and T_base_cam is not None:
+        gates = gate_all(kept, camera, T_base_cam, depth, params)
+    else:
+        gates = [(FloorGate(None, None, None, None), None)] * len(kept)
+    for d, (g, pb) in zip(kept, gates, strict=True):
+        if g.reason is not None:
+            rejected[g.reason] = rejected.get(g.reason, 0) + 1
+            continue
         blob = box_blob(d, W, H)
-        floor_xy = width = height = None
-        points = None
-        if camera is not None and T_base_cam is not None:
-            g = gate(d, camera, T_base_cam, depth, params)
-            if g.reason is not None:
-                rejected[g.reason] = rejected.get(g.reason, 0) + 1
-                continue
-            floor_xy, width, height = g.floor_xy, g.width_m, g.height_m
-            if depth is not None:
-                points = _box_points(camera, depth, T_base_cam, d)
-                points = points if len(points) >= 3 else None
+        points = pb if pb is not None and len(pb) >= 3 else None
         bx, by, bw, bh = blob.bbox
         mask[by:by + bh, bx:bx + bw] = 255
-        cands.append(Candidate(blob, _mean_bgr(bgr, blob), "learned", points, width, width,
-                               height, floor_xy, d.score))
+        cands.append(Candidate(blob, _mean_bgr(bgr, blob), "learned", points, g.width_m,
+                               g.width_m, g.height_m, g.floor_xy, d.score))
     steps = {}
     if keep_steps:
         hm = (np.clip(heat[0, 0], 0, 1) * 255).astype(np.uint8)
