@@ -79,7 +79,7 @@ def test_bad_model_files_are_one_clear_error(tmp_path):
     with pytest.raises(ModelError, match="no such model file"):   # at build, not per frame
         GarbagePipeline("learned", garbage_params_from_dict(
             {"learned": {"model": str(tmp_path / "none.onnx")}}))
-    with pytest.raises(ConfigError, match="learned.model = 12: must be a string"):
+    with pytest.raises(ConfigError, match=r"learned\.model = 12: must be a string"):
         garbage_params_from_dict({"learned": {"model": 12}}, "p.yaml")
     junk = tmp_path / "junk.onnx"
     junk.write_bytes(b"not a model at all")
