@@ -104,6 +104,9 @@ def pr_curve(truth: Sequence[Sequence[LabelBox]], detections: Sequence[Sequence[
 
     Raises:
         InvalidParameterError: an unknown rule, or lists of different lengths.
+
+    Returns:
+        The curve: one point per distinct score, best first, and AP (None without labels).
     """
     if rule not in RULES:
         raise InvalidParameterError(f"rule {rule!r}: allowed {', '.join(RULES)}")
@@ -175,6 +178,14 @@ def operating_point(curve: PRCurve, max_false_per_image: float = 0.3,
         >>> c = pr_curve([[LabelBox(5, 5, 4, 4)]], [[(3, 3, 4, 4, 0.8), (30, 30, 4, 4, 0.4)]])
         >>> operating_point(c, 0.5)
         0.8
+
+    Args:
+        curve: a curve (:func:`pr_curve`).
+        max_false_per_image: the most false detections per image allowed.
+        min_threshold: thresholds under this are not taken.
+
+    Returns:
+        The score threshold.
     """
     ok = (curve.false_per_image <= max_false_per_image) & (curve.thresholds >= min_threshold)
     if not ok.any():

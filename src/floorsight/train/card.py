@@ -38,7 +38,19 @@ def _made_by(root: Path) -> str:
 
 def write_model_card(folder: Path, result: TrainResult, cfg: TrainConfig,
                      sets: list[LabelledSet], command: str, seconds: float) -> Path:
-    """``folder/model_card.md`` for a finished run."""
+    """``folder/model_card.md`` for a finished run.
+
+    Args:
+        folder: where the card is written.
+        result: the run's log, validation and operating point.
+        cfg: the run's settings.
+        sets: the folders trained on.
+        command: the command line that made the run.
+        seconds: how long it took.
+
+    Returns:
+        The card's path.
+    """
     rows = "\n".join(table_row(v, n) for n, v in result.validation.items())
     data = "\n".join(f"| {s.name} | {len(s.train)} | {len(s.val)} | {s.weight:g} |"
                      for s in sets)

@@ -97,6 +97,15 @@ def load_set(root: Path, val_fraction: float, weight: float = 1.0,
 
     Raises:
         LabelError: no such folder, no ``images/`` in it, or no images.
+
+    Args:
+        root: the folder.
+        val_fraction: the share held out (by name, :func:`is_validation`).
+        weight: how often the folder is sampled.
+        limit: at most this many images (in name order), or None for all.
+
+    Returns:
+        The folder's training and validation images.
     """
     images = root / "images"
     labels = root / "labels"
@@ -126,7 +135,16 @@ def load_set(root: Path, val_fraction: float, weight: float = 1.0,
 
 def gaussian_radius(h: float, w: float, min_overlap: float = 0.7) -> float:
     """CenterNet's radius: how far a box's corner can move with its overlap with the true
-    box still ``min_overlap`` (Law and Deng's CornerNet, as CenterNet uses it)."""
+    box still ``min_overlap`` (Law and Deng's CornerNet, as CenterNet uses it).
+
+    Args:
+        h: the box's height (output cells).
+        w: the box's width (output cells).
+        min_overlap: the overlap a corner's move must keep.
+
+    Returns:
+        The radius, in output cells.
+    """
     a1, b1 = 1.0, h + w
     c1 = w * h * (1 - min_overlap) / (1 + min_overlap)
     r1 = (b1 + math.sqrt(b1 * b1 - 4 * a1 * c1)) / 2

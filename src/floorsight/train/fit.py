@@ -79,7 +79,16 @@ def focal_loss(pred: torch.Tensor, gt: torch.Tensor) -> torch.Tensor:
 
 def batch_loss(net: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray]
                ) -> tuple[torch.Tensor, dict[str, float]]:
-    """The loss of one batch (N x H x W x 3 BGR uint8 and per image its boxes)."""
+    """The loss of one batch (N x H x W x 3 BGR uint8 and per image its boxes).
+
+    Args:
+        net: the network.
+        images: the batch, N x H x W x 3 BGR uint8.
+        boxes: per image, its boxes ``(cx, cy, w, h)`` in pixels.
+
+    Returns:
+        The loss (a tensor to back-propagate) and its parts as numbers.
+    """
     h, w = images.shape[1:3]
     ts = [targets(b, (h, w), STRIDE) for b in boxes]
     heat_t = torch.from_numpy(np.stack([t[0] for t in ts]))[:, None]
@@ -95,7 +104,16 @@ def batch_loss(net: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray]
 
 def validate(net: torch.nn.Module, sets: list[LabelledSet], long_side: int
              ) -> dict[str, tuple[PRCurve, PRCurve]]:
-    """PR curves (IoU and centroid rules) on each folder's validation images."""
+    """PR curves (IoU and centroid rules) on each folder's validation images.
+
+    Args:
+        net: the network (put in eval mode here, back to train mode after).
+        sets: the folders; those without validation images are left out.
+        long_side: the input's long side, as the runtime uses it.
+
+    Returns:
+        Per folder name, its (IoU 0.5, centroid rule) curves.
+    """
     net.eval()
 
     def run(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -120,7 +138,18 @@ def validate(net: torch.nn.Module, sets: list[LabelledSet], long_side: int
 def train(sets: list[LabelledSet], out: Path, cfg: TrainConfig,
           progress: Callable[[int, dict[str, float]], None] | None = None,
           resume: bool = False) -> TrainResult:
-    """Train, validate and export (see the module doc); files land in ``out``."""
+    """Train, validate and export (see the module doc); files land in ``out``.
+
+    Args:
+        sets: the labelled folders.
+        out: the run's folder (checkpoint, log, curves, model).
+        cfg: the settings.
+        progress: called after each step with the step and the running losses.
+        resume: go on from ``out/checkpoint.pt``.
+
+    Returns:
+        The log, the last validation, the operating point and the ONNX path.
+    """
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(cfg.threads)
     rng = np.random.default_rng(cfg.seed)
@@ -231,7 +260,16 @@ def _summary(c: tuple[PRCurve, PRCurve], thr: float) -> dict[str, object]:
 
 def export_onnx(net: torch.nn.Module, path: Path, meta: dict[str, object]) -> Path:
     """The network as ONNX (opset 17, any input size that is a multiple of 32), with
-    ``meta`` as JSON metadata, written atomically."""
+    ``meta`` as JSON metadata, written atomically.
+
+    Args:
+        net: the network.
+        path: the ``.onnx`` to write.
+        meta: metadata (each value stored as JSON).
+
+    Returns:
+        ``path``.
+    """
     import onnx
 
     net.eval()

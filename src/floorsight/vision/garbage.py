@@ -179,6 +179,14 @@ def contrast_score(image: np.ndarray, blob: Blob, ring: int = 6) -> float:
         >>> c = np.array([[15, 15], [24, 15], [24, 24], [15, 24]], np.int32)
         >>> round(contrast_score(img, Blob(100, 19.5, 19.5, (15, 15, 10, 10), c)), 2)
         0.72
+
+    Args:
+        image: the BGR image the blob was found in.
+        blob: the item's blob, in that image's pixels.
+        ring: the width of the band around the box, in pixels.
+
+    Returns:
+        The score in [0, 1).
     """
     H, W = image.shape[:2]
     x, y, w, h = blob.bbox

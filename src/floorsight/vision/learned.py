@@ -191,6 +191,14 @@ def input_size(width: int, height: int, long_side: int) -> tuple[int, int, float
     Example:
         >>> input_size(424, 240, 416)
         (416, 256, 0.9811320754716981)
+
+    Args:
+        width: the image's width.
+        height: the image's height.
+        long_side: the input's largest long side.
+
+    Returns:
+        ``(input width, input height, scale)``.
     """
     scale = min(1.0, long_side / max(width, height))
     w, h = max(1, round(width * scale)), max(1, round(height * scale))
@@ -284,7 +292,18 @@ class LitterModel:
     def detect(self, bgr: np.ndarray, score_threshold: float = 0.0, long_side: int = 0,
                nms_iou: float = 0.4, max_detections: int = 50) -> list[BoxDetection]:
         """Detections in ``bgr``'s pixels, best first (``score_threshold`` 0: the model's
-        operating point; ``long_side`` 0: the model's input size)."""
+        operating point; ``long_side`` 0: the model's input size).
+
+        Args:
+            bgr: the colour image.
+            score_threshold: the least score kept (0: the model's operating point).
+            long_side: the input's long side (0: the model's).
+            nms_iou: the overlap above which a box is the same item as a better one.
+            max_detections: at most this many.
+
+        Returns:
+            The detections, best first.
+        """
         return detect_boxes(self.outputs, bgr, self.stride,
                             score_threshold or self.operating_point,
                             long_side or self.long_side, nms_iou, max_detections)
@@ -294,7 +313,20 @@ def detect_boxes(run: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
                  bgr: np.ndarray, stride: int, score_threshold: float, long_side: int = 416,
                  nms_iou: float = 0.4, max_detections: int = 50) -> list[BoxDetection]:
     """Detections of a network ``run`` (input tensor -> heat, box) in ``bgr``'s pixels:
-    resize and pad (:func:`to_input`), decode, suppress, scale back, best first."""
+    resize and pad (:func:`to_input`), decode, suppress, scale back, best first.
+
+    Args:
+        run: the network: input tensor -> (heat, box).
+        bgr: the colour image.
+        stride: input pixels per output cell.
+        score_threshold: the least score kept.
+        long_side: the input's long side.
+        nms_iou: the overlap above which a box is the same item as a better one.
+        max_detections: at most this many.
+
+    Returns:
+        The detections in ``bgr``'s pixels, best first.
+    """
     require_bgr(bgr, "colour image")
     x, scale = to_input(bgr, long_side)
     heat, box = run(x)
@@ -328,7 +360,16 @@ def load_model(path: str = "", threads: int = 1) -> LitterModel:
 
 
 def box_blob(d: BoxDetection, width: int, height: int) -> Blob:
-    """A detection's box as a :class:`Blob` (a rectangle clipped to the image)."""
+    """A detection's box as a :class:`Blob` (a rectangle clipped to the image).
+
+    Args:
+        d: the detection.
+        width: the image's width.
+        height: the image's height.
+
+    Returns:
+        The blob (area, centre, clipped box, its four corners as the contour).
+    """
     x0 = int(np.clip(math.floor(d.cx - d.w / 2), 0, width - 1))
     y0 = int(np.clip(math.floor(d.cy - d.h / 2), 0, height - 1))
     x1 = int(np.clip(math.ceil(d.cx + d.w / 2), x0 + 1, width))
@@ -350,7 +391,18 @@ class FloorGate:
 
 def gate(d: BoxDetection, camera: CameraInfo, T_base_cam: Transform,
          depth: np.ndarray | None, params: LearnedParams) -> FloorGate:
-    """Check one detection against the floor (:func:`gate_all` of one)."""
+    """Check one detection against the floor (:func:`gate_all` of one).
+
+    Args:
+        d: the detection, in the image's pixels.
+        camera: the camera model.
+        T_base_cam: the camera mount.
+        depth: registered depth (m) or None.
+        params: the gate's limits.
+
+    Returns:
+        Where it lies on the floor, or why it is refused.
+    """
     return gate_all([d], camera, T_base_cam, depth, params)[0][0]
 
 
@@ -369,6 +421,13 @@ def gate_all(dets: list[BoxDetection], camera: CameraInfo, T_base_cam: Transform
         width, at most 5 cm, towards the item's middle; with depth the median of its points
         when it stands up), the width in metres, the height, and None as the reason when
         it passes; and its base-frame points with depth (else None).
+
+    Args:
+        dets: the detections, in the image's pixels.
+        camera: the camera model.
+        T_base_cam: the camera mount.
+        depth: registered depth (m) or None.
+        params: the gate's limits.
     """
     if not dets:
         return []
