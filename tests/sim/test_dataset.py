@@ -126,6 +126,7 @@ def test_the_labels_agree_with_the_simulators_truth() -> None:
     assert seen_distractor and projected >= 5
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_dataset(tmp_path: Path) -> None:
     def labels(folder: Path) -> list[str]:
         return [p.read_text() for p in sorted((folder / "labels").iterdir())]

@@ -9,12 +9,21 @@ import cv2
 import numpy as np
 import pytest
 
-torch = pytest.importorskip("torch")
+from floorsight.vision.learned import LitterModel
 
-from floorsight.train.data import Augmenter, load_set, parse_set, targets  # noqa: E402
-from floorsight.train.fit import batch_loss  # noqa: E402
-from floorsight.train.net import LitterNet  # noqa: E402
-from floorsight.vision.learned import LitterModel  # noqa: E402
+# Training needs PyTorch (the train extra, part of dev): the slow lane (make test), so that
+# make unit does not pay for importing it.
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def tr():
+    """The training modules, imported only when a test here runs."""
+    pytest.importorskip("torch")
+    import torch
+
+    from floorsight.train import data, fit, net
+    return type("T", (), {"torch": torch, "data": data, "fit": fit, "net": net})
 
 
 def _tiny_set(root, n=8, seed=0):
@@ -36,7 +45,8 @@ def _tiny_set(root, n=8, seed=0):
     return root
 
 
-def test_the_split_is_by_name_and_the_weight_is_parsed(tmp_path):
+def test_the_split_is_by_name_and_the_weight_is_parsed(tmp_path, tr):
+    load_set, parse_set = tr.data.load_set, tr.data.parse_set
     root = _tiny_set(tmp_path / "set", n=20)
     a = load_set(root, 0.3)
     assert 0 < len(a.val) < 20 and len(a.train) + len(a.val) == 20
@@ -54,7 +64,8 @@ def test_the_split_is_by_name_and_the_weight_is_parsed(tmp_path):
     assert parse_set(str(root)) == (root, 1.0)
 
 
-def test_targets_put_a_peak_at_each_centre_with_the_box():
+def test_targets_put_a_peak_at_each_centre_with_the_box(tr):
+    targets = tr.data.targets
     heat, reg, mask = targets([(21.0, 13.0, 8.0, 4.0)], (32, 48), stride=4)
     assert heat[3, 5] == 1.0 and mask.sum() == 1
     assert np.exp(reg[2, 3, 5]) * 4 == pytest.approx(8.0)
@@ -62,7 +73,8 @@ def test_targets_put_a_peak_at_each_centre_with_the_box():
     assert (5 + 0.5 + reg[0, 3, 5]) * 4 == pytest.approx(21.0)
 
 
-def test_augmented_boxes_stay_on_their_items(tmp_path):
+def test_augmented_boxes_stay_on_their_items(tmp_path, tr):
+    load_set, Augmenter = tr.data.load_set, tr.data.Augmenter
     s = load_set(_tiny_set(tmp_path / "set", n=3), 0.0).train[0]
     aug = Augmenter((96, 64), seed=1)
     for _ in range(10):
@@ -73,7 +85,9 @@ def test_augmented_boxes_stay_on_their_items(tmp_path):
             assert patch.mean() > 90
 
 
-def test_a_few_training_steps_lower_the_loss(tmp_path):
+def test_a_few_training_steps_lower_the_loss(tmp_path, tr):
+    torch, load_set, Augmenter = tr.torch, tr.data.load_set, tr.data.Augmenter
+    batch_loss, LitterNet = tr.fit.batch_loss, tr.net.LitterNet
     torch.manual_seed(0)
     s = load_set(_tiny_set(tmp_path / "set"), 0.0)
     aug = Augmenter((96, 64), seed=0)
@@ -92,7 +106,8 @@ def test_a_few_training_steps_lower_the_loss(tmp_path):
 
 
 @pytest.mark.integration
-def test_the_train_command_writes_a_model_the_runtime_loads(tmp_path):
+def test_the_train_command_writes_a_model_the_runtime_loads(tmp_path, tr):
+    load_set = tr.data.load_set
     root = _tiny_set(tmp_path / "set", n=10)
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "floorsight.cli.main", "train", str(root), "--steps", "4",
@@ -112,7 +127,7 @@ def test_the_train_command_writes_a_model_the_runtime_loads(tmp_path):
 
 
 @pytest.mark.integration
-def test_the_train_command_refuses_bad_options(tmp_path):
+def test_the_train_command_refuses_bad_options(tmp_path, tr):
     root = _tiny_set(tmp_path / "set", n=2)
     for args, words in ((["--steps", "0"], "--steps"), (["--real", "nope"], "--real nope"),
                         (["--val-fraction", "1.5"], "--val-fraction")):

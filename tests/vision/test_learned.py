@@ -147,6 +147,7 @@ def test_the_shipped_model_finds_litter_in_rendered_frames_it_was_not_trained_on
     assert false <= 2 * 7          # per frame: mostly lamp reflections, which the map drops
 
 
+@pytest.mark.slow
 def test_a_model_of_other_outputs_is_refused(tmp_path):
     torch = pytest.importorskip("torch")
 
