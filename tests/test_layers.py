@@ -30,20 +30,21 @@ def test_the_contracts_hold():
 
 
 def test_torch_outside_training_breaks_the_contract(tmp_path):
-    shutil.copytree(REPO / "src" / "floorsight", tmp_path / "floorsight",
-                    ignore=shutil.ignore_patterns("__pycache__"))
-    learned = tmp_path / "floorsight" / "vision" / "learned.py"
-    learned.write_text(learned.read_text() + "\nimport torch  # noqa\n")
-    r = lint(tmp_path)
+    r = lint_with(tmp_path, "vision/learned.py", "import torch")
     assert r.returncode != 0
     assert "floorsight.vision is not allowed to import torch" in r.stdout, r.stdout
 
 
-def test_a_back_edge_breaks_the_contract(tmp_path):
+def lint_with(tmp_path: Path, module: str, line: str) -> subprocess.CompletedProcess:
+    """Lint a copy of the package with ``line`` appended to ``module`` (a path in it)."""
     shutil.copytree(REPO / "src" / "floorsight", tmp_path / "floorsight",
                     ignore=shutil.ignore_patterns("__pycache__"))
-    blobs = tmp_path / "floorsight" / "vision" / "blobs.py"
-    blobs.write_text(blobs.read_text() + "\nfrom floorsight.sim import world  # noqa\n")
-    r = lint(tmp_path)
+    path = tmp_path / "floorsight" / module
+    path.write_text(path.read_text() + f"\n{line}  # noqa\n")
+    return lint(tmp_path)
+
+
+def test_a_back_edge_breaks_the_contract(tmp_path):
+    r = lint_with(tmp_path, "vision/blobs.py", "from floorsight.sim import world")
     assert r.returncode != 0
     assert "floorsight.vision is not allowed to import floorsight.sim" in r.stdout, r.stdout

@@ -416,18 +416,18 @@ def gate_all(dets: list[BoxDetection], camera: CameraInfo, T_base_cam: Transform
     floor, and an item whose lowest points float above the floor (goods on a shelf) or
     that is higher than ``max_height`` is refused.
 
-    Returns:
-        Per detection: the floor position (base frame, the foot moved back by half the
-        width, at most 5 cm, towards the item's middle; with depth the median of its points
-        when it stands up), the width in metres, the height, and None as the reason when
-        it passes; and its base-frame points with depth (else None).
-
     Args:
         dets: the detections, in the image's pixels.
         camera: the camera model.
         T_base_cam: the camera mount.
         depth: registered depth (m) or None.
         params: the gate's limits.
+
+    Returns:
+        Per detection: the floor position (base frame, the foot moved back by half the
+        width, at most 5 cm, towards the item's middle; with depth the median of its points
+        when it stands up), the width in metres, the height, and None as the reason when
+        it passes; and its base-frame points with depth (else None).
     """
     if not dets:
         return []
