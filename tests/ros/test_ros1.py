@@ -216,7 +216,9 @@ def test_a_malformed_image_is_counted_and_the_node_keeps_running(nodes):
 
 
 @pytest.mark.parametrize(("arg", "words"), [
-    ("_pipeline:=nosuch", "pipeline 'nosuch' is not known; allowed: floor, thesis, learned"),
+    ("_pipeline:=nosuch", "pipeline = 'nosuch': allowed floor, thesis, learned"),
+    ("_camera_fame:=camera", "unknown parameter 'camera_fame'; known: pipeline, map_frame"),
+    ("_out:=/proc/nosuch/out", "out = '/proc/nosuch/out': cannot make the folder"),
     ("_floor/bright_contrast:=-4", "floor.bright_contrast = -4: must be >= 1"),
     ("_floor/brightness:=4", "unknown key 'floor.brightness'"),
 ])

@@ -343,3 +343,64 @@ def run_cli(*argv: str) -> tuple[int, str, str]:
     proc = subprocess.run([sys.executable, "-m", "floorsight.cli.main", *argv],
                           capture_output=True, text=True, timeout=300, check=False)
     return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_a_noetic_waffle_pi_recording_replayed_live_maps_what_process_maps(nodes, tmp_path):
+    """A recording made as a real Noetic Waffle Pi records (cv_camera stamps its JPEG images
+    ``camera``, a frame the URDF's TF chain does not have; no depth), played by Debian's
+    rosbag play into the live node: without ``_camera_frame:=`` one clear warning names the
+    frame and the parameter and nothing is mapped; with it, the node maps what ``process
+    --camera-frame`` maps from the same bag."""
+    import json
+
+    from floorsight.io.bags import SimBagWriter
+    from floorsight.robots import robot_profile
+    from floorsight.sim.simulator import Simulator
+    from floorsight.sim.world_map import occupancy_from_world
+
+    bag = tmp_path / "noetic.bag"
+    with Simulator("supermarket_aisle", robot_profile("waffle_pi", (320, 240)), seed=0,
+                   garbage_seed=0) as sim, \
+            SimBagWriter(bag, "ros1", sim.camera_info, sim.T_base_camera,
+                         sim.robot.laser_xyz, driver="noetic_cv_camera") as w:
+        w.write_map(occupancy_from_world(sim.world), sim.stamp_ns)
+        for _ in range(90):
+            step = sim.step((0.25, 0.0), 1 / 10)
+            w.write_step(step.frame, step.odom, step.scan, step.truth.pose)
+    code, _, err = run_cli("process", str(bag), "--out", str(tmp_path / "p"),
+                           "--camera-frame", "camera_rgb_optical_frame")
+    assert code == 0, err
+    offline = np.array([it["position"] for it in json.loads(
+        (tmp_path / "p" / "garbage.json").read_text())["items"]]).reshape(-1, 2)
+    assert len(offline) >= 2
+    for camera_frame in ("", "camera_rgb_optical_frame"):
+        out = tmp_path / f"live_{camera_frame or 'none'}"
+        name = f"garbage_detector_{camera_frame or 'none'}"
+        detector = nodes.start(name, sys.executable, "-m", "floorsight.cli.main", "ros",
+                               "garbage_detector", f"__name:={name}", "_transport:=compressed",
+                               f"_camera_frame:={camera_frame}", f"_out:={out}")
+        import rosgraph
+
+        def listening(n: str = name) -> bool:
+            _, subs, _ = rosgraph.Master("/pytest").getSystemState()
+            return any(f"/{n}" in ns for t, ns in subs
+                       if t == "/camera/rgb/image_raw/compressed")
+        wait_for(listening, 60, "the detector to subscribe")
+        player = nodes.start(f"play_{name}", "rosbag", "play", "--clock", "-r", "0.5",
+                             str(bag))
+        wait_for(lambda p=player: p.poll() is not None, 120, "rosbag play to finish")
+        time.sleep(1.0)
+        nodes.stop(detector)                        # SIGINT: the node writes its results
+        log = (nodes.logdir / f"{name}.log").read_text()
+        metrics = json.loads((out / "metrics.json").read_text())
+        live = np.array([it["position"] for it in json.loads(
+            (out / "garbage.json").read_text())["items"]]).reshape(-1, 2)
+        if not camera_frame:
+            warned = [x for x in log.splitlines() if "'camera' is not in TF" in x]
+            assert len(warned) == 1 and "camera_frame" in warned[0], log
+            assert "malformed" not in log and metrics["run"]["frames"] == 0 and not len(live)
+            continue
+        assert metrics["run"]["frames"] >= 60, metrics
+        matched = sum(np.min(np.hypot(*(offline - p).T)) < 0.05 for p in live)
+        assert matched >= len(offline) - 1 and abs(len(live) - len(offline)) <= 1, \
+            (live.tolist(), offline.tolist())

@@ -13,14 +13,12 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
-from floorsight.geometry.transform import Transform
-from floorsight.pipeline import GarbagePipeline, PosedFrame
+from floorsight.pipeline import GarbagePipeline
 from floorsight.robots import robot_profile
-from floorsight.ros2.garbage_detector import load_frame
+from floorsight.runs.live import load_frame
 from floorsight.sim.scene import build_scene
 from floorsight.sim.world import load_world
 from floorsight.sim.world_map import occupancy_from_world
-from floorsight.types import Frame
 from tests.ros2 import idl
 from tests.ros2.conftest import Procs, wait_for
 from tests.ros2.dds_helpers import LATCHED, RELIABLE, SENSOR, Inbox, driving
@@ -30,15 +28,9 @@ SECONDS = 8.0
 
 # The offline pipeline: the one path, on the frames the node recorded, with the map the
 # bridge published (as map_server's) and the node used.
-def offline_pipeline(T_base_cam: Transform, pipeline: str = "floor") -> GarbagePipeline:
+def offline_pipeline(pipeline: str = "floor") -> GarbagePipeline:
     return GarbagePipeline(pipeline,
                            grid=occupancy_from_world(load_world("supermarket_aisle")))
-
-
-def run_offline(gp: GarbagePipeline, frame: Frame, T_map_base: Transform,
-                T_base_cam: Transform) -> None:
-    """The offline pipeline on one frame at a known pose and mount."""
-    gp.process(PosedFrame(frame, T_map_base, T_base_cam))
 
 
 def _stamp(t: idl.Time) -> int:
@@ -71,7 +63,8 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
     rec = tmp_path / "rec"
     d = str(dds_domain)
     detector = procs.start("ros2", "garbage_detector", "--domain-id", d, "--ros-args",
-                           "-p", f"record:={rec}", "-p", f"pipeline:={pipeline}",
+                           "-p", f"out:={rec}", "-p", "keep_frames:=true",
+                           "-p", f"pipeline:={pipeline}",
                            name="garbage_detector")
     bridge = procs.start("ros2", "sim_bridge", "--domain-id", d, "--ros-args",
                          "-p", "world:=supermarket_aisle", "-p", "profile:=d435_floor",
@@ -97,24 +90,34 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
 
     def caught_up() -> bool:
         s = states.last()
-        return isinstance(s, idl.String) and int(s.data.split("stamp=")[1]) >= (
+        return isinstance(s, idl.String) and (json.loads(s.data)["stamp"] or 0) >= (
             last_stamp - 5 * 10**8)
     wait_for(caught_up, 60, "the detector to process the last frames", procs=[detector])
     state = states.last()
     assert isinstance(state, idl.String)
+    diag = json.loads(state.data)
     world_map = occupancy_from_world(load_world("supermarket_aisle"))
-    assert f"map={world_map.width}x{world_map.height} " in state.data, state.data
+    assert diag["map"] == f"{world_map.width}x{world_map.height} cells at " \
+        f"{world_map.resolution:g} m", diag
     # With depth the simulated (exact) mount is checked and agrees; without, not checked.
-    assert ("mount=agrees " in state.data) == with_depth, state.data
+    verdict = (diag["mount_check"] or {}).get("verdict")
+    assert (verdict == "agrees") == with_depth, diag
+    assert diag["rgb_only"] == (not with_depth), diag
     assert procs.stop(detector) == 0, procs.logs()
 
-    saved = json.loads((rec / "map.json").read_text())
-    files = sorted(rec.glob("frame_*.npz"))
-    assert all((load_frame(f)[0].depth is not None) == with_depth for f in files)
+    # The node wrote the files `floorsight process` writes, with the same writer.
+    from floorsight.runs.results import FILES
+
+    assert all((rec / f).exists() for f in FILES), sorted(p.name for p in rec.iterdir())
+    saved = json.loads((rec / "garbage.json").read_text())
+    metrics = json.loads((rec / "metrics.json").read_text())
+    files = sorted((rec / "posed").glob("frame_*.npz"))
+    assert all((load_frame(f).frame.depth is not None) == with_depth for f in files)
     # A detector slower than the camera drops frames (keep-last, as in ROS 2): on a loaded
     # 2-core machine it keeps about half; whatever it kept is what is compared below.
-    assert saved["frames"] == len(files) >= 0.3 * SECONDS * 10
-    live = np.array([[it["x"], it["y"]] for it in saved["items"]]).reshape(-1, 2)
+    assert metrics["run"]["frames"] == len(files) >= 0.3 * SECONDS * 10
+    assert metrics["run"]["source"] == "ros2"
+    live = np.array([it["position"][:2] for it in saved["items"]]).reshape(-1, 2)
     # Sanity: most of what the node mapped lies on true litter (the glossy floor's lamp
     # reflections can add a false item, as in the offline pipeline).
     scene = build_scene(load_world("supermarket_aisle"), robot_profile("d435_floor"), 0)
@@ -124,10 +127,10 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
 
     offline: GarbagePipeline | None = None
     for f in files:
-        frame, T_map_base, T_base_cam = load_frame(f)
+        posed = load_frame(f)
         if offline is None:
-            offline = offline_pipeline(T_base_cam, pipeline)
-        run_offline(offline, frame, T_map_base, T_base_cam)
+            offline = offline_pipeline(pipeline)
+        offline.process(posed)
     assert offline is not None
     np.testing.assert_allclose(offline.positions(), live, atol=1e-9)
     # ... and the map the node published on /garbage/poses (transient local) is that map

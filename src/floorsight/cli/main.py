@@ -70,7 +70,8 @@ app.command("ros", context_settings={"allow_extra_args": True,
                                      "ignore_unknown_options": True,
                                      "help_option_names": []})(ros.ros)
 app.command("ros2", context_settings={"allow_extra_args": True,
-                                      "ignore_unknown_options": True})(ros2.ros2)
+                                      "ignore_unknown_options": True,
+                                      "help_option_names": []})(ros2.ros2)
 app.add_typer(sim.app, name="sim")
 app.add_typer(run.app, name="run")
 app.add_typer(calibrate.app, name="calibrate")

@@ -29,6 +29,9 @@ def process(
     model: Path | None = typer.Option(None, "--model", help="ONNX model for the learned "
                                       "pipeline (default: the shipped one)."),
     map_frame: str = typer.Option("map", help="Fixed frame (odom is used when absent)."),
+    camera_frame: str = typer.Option("", "--camera-frame", help="The camera's frame in TF, "
+                                     "overriding the images' frame_id (e.g. "
+                                     "camera_rgb_optical_frame for cv_camera's 'camera')."),
     base_frame: str = typer.Option("base_footprint", help="Robot base frame (base_link is "
                                                           "used when absent)."),
     mcap: Path | None = typer.Option(None, "--mcap", help="Also write the run's Foxglove "
@@ -59,9 +62,8 @@ def process(
     if no_map and map_yaml is not None:
         raise ConfigError("--map and --no-map: give one of them")
     if workers != 1:
-        _in_parallel(bags, out, workers, pipeline, gparams, FrameNames(map=map_frame,
-                                                                       base=base_frame),
-                     use_map=not no_map)
+        names = FrameNames(map=map_frame, base=base_frame, camera=camera_frame)
+        _in_parallel(bags, out, workers, pipeline, gparams, names, use_map=not no_map)
         return
     grid = load_map_server(map_yaml) if map_yaml is not None else None
     map_info: dict[str, object] = {"map": str(map_yaml) if map_yaml is not None else None}
@@ -75,7 +77,7 @@ def process(
         except (OSError, ValueError, KeyError, TypeError) as err:
             raise ConfigError(f"{truth}: not a ground-truth file ({err})") from err
     folder = out_dir(out)
-    names = FrameNames(map=map_frame, base=base_frame)
+    names = FrameNames(map=map_frame, base=base_frame, camera=camera_frame)
     sink = open_sink(mcap, foxglove, base_frame, map_frame=map_frame)
     views = GarbageViews(sink, grid)
     if sink is not None and sink.port is not None:

@@ -13,7 +13,7 @@ TOOLS = ("topics", "echo", "router")
 
 def ros2(
     ctx: typer.Context,
-    what: str = typer.Argument(..., help=f"A node ({', '.join(NODE_NAMES)}), or "
+    what: str = typer.Argument("--help", help=f"A node ({', '.join(NODE_NAMES)}), or "
                                "'topics', 'echo TOPIC', 'router' (a Zenoh router)."),
     middleware: str = typer.Option(None, "--middleware", help="dds or zenoh (default: "
                                    "from RMW_IMPLEMENTATION, else dds)."),
@@ -31,6 +31,16 @@ def ros2(
                                help="router: the endpoint to listen on."),
 ) -> None:
     """Run a ROS 2 node, or list / echo ROS 2 topics (DDS or Zenoh; see docs/ros2.md)."""
+    if what in ("--help", "-h"):
+        typer.echo(ctx.get_help())
+        typer.echo("\nnodes: " + ", ".join(NODE_NAMES)
+                   + "; 'garbage_detector --help' lists its parameters (docs/ros2.md: all)")
+        return
+    if what == "garbage_detector" and ("--help" in ctx.args or "-h" in ctx.args):
+        from floorsight.ros1.catalogue import node_help
+
+        typer.echo(node_help(what, ros2=True))
+        return
     if what not in NODE_NAMES + TOOLS:
         raise InvalidParameterError(f"ros2 {what!r} is not known; allowed: "
                                     f"{', '.join(NODE_NAMES + TOOLS)}")

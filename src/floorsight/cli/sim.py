@@ -292,6 +292,10 @@ def record(
     profile: str = typer.Option("d435_floor", help="Robot profile."),
     size: str = typer.Option("424x240", help="Camera size WxH."),
     seed: int = typer.Option(0, help="Seed of the world and the noise."),
+    driver: str = typer.Option("sim", help="Stamp and link the camera as a real driver "
+                               "does: sim, noetic_cv_camera (frame 'camera', JPEG, the "
+                               "URDF chain, no depth) or jazzy_gazebo (body frame, no "
+                               "depth)."),
 ) -> None:
     """Record a simulator run as a bag with the TurtleBot3 topic names and the world's map on
     /map (and the ground truth beside it as OUT.truth.json)."""
@@ -299,6 +303,7 @@ def record(
 
     from floorsight.control.waypoints import WaypointFollower
     from floorsight.io.bags import FORMATS, SimBagWriter
+    from floorsight.io.drivers import driver_style
     from floorsight.sim.patrol import camera_waypoints
     from floorsight.sim.simulator import Simulator
     from floorsight.sim.world import load_world
@@ -310,13 +315,14 @@ def record(
     rate = finite("--rate", rate, lo=0, lo_open=True, hi=MAX_RATE_HZ)
     seed = check_seed(seed)
     out_file(out)
+    driver_style(driver)
     sim = Simulator(load_world(world), robot_profile(profile, parse_size(size)), seed=seed,
                     garbage_seed=seed)
     follower = None if cmd is not None else WaypointFollower(camera_waypoints(sim))
     v_w = _parse_cmd(cmd) if cmd is not None else (0.0, 0.0)
     n = max(1, math.ceil(seconds * rate))
     with sim, SimBagWriter(out, fmt, sim.camera_info, sim.T_base_camera,
-                           sim.robot.laser_xyz) as bag, \
+                           sim.robot.laser_xyz, driver=driver) as bag, \
             Progress(console=rich_console()) as progress:
         task = progress.add_task("recording", total=n)
         # the world's map, as map_server would publish it (process drops detections in it)

@@ -105,11 +105,14 @@ class FrameNames:
         odom: the odometry frame.
         base: the robot's base; when a tree lacks it but has ``base_link`` (or
             ``base_footprint``), that one is used.
+        camera: the camera's frame in the tree, overriding the images' ``frame_id`` (a
+            driver that stamps a frame the URDF does not have); empty: the images' own.
     """
 
     map: str = "map"
     odom: str = "odom"
     base: str = "base_footprint"
+    camera: str = ""
 
 
 BASE_FALLBACKS = ("base_footprint", "base_link")
@@ -164,6 +167,18 @@ class TransformTree:
         if buf is None:
             buf = self._dynamic[child] = TransformBuffer(self.tolerance_ns, self.max_gap_ns)
         buf.add(stamp_ns, T_parent_child)
+
+    def put(self, parent: str, child: str, stamp_ns: int, T_parent_child: Transform,
+            static: bool = False) -> None:
+        """One transform as ``/tf`` (stamped) or ``/tf_static`` (``static``) gives it.
+
+        Raises:
+            TransformLookupError: see :meth:`add` and :meth:`set_static`.
+        """
+        if static:
+            self.set_static(parent, child, T_parent_child)
+        else:
+            self.add(parent, child, stamp_ns, T_parent_child)
 
     def add_pose(self, parent: str, child: str, stamp_ns: int, pose: Pose2D) -> None:
         """A stamped planar pose of a moving link (odometry, localisation).
@@ -273,4 +288,4 @@ class TransformTree:
                     f"{', '.join(repr(b) for b in BASE_FALLBACKS)} is in the tree "
                     f"(frames: {', '.join(sorted(self.frames)) or 'none'})")
         fixed = names.map if self.has(names.map) else names.odom
-        return FrameNames(fixed, names.odom, base)
+        return FrameNames(fixed, names.odom, base, names.camera)

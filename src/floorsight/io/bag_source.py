@@ -19,12 +19,15 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from collections.abc import Iterator, Sequence
+from dataclasses import replace
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from floorsight.errors import BagError, TransformLookupError
 from floorsight.geometry.frames import FrameNames, TransformTree
+from floorsight.geometry.optical import optical_mount
+from floorsight.geometry.transform import Transform
 from floorsight.io.bags import BagTopics, find_topics, open_bags, read_map, read_stream
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.pipeline.garbage import PosedFrame
@@ -66,6 +69,7 @@ class BagSource:
         self.trajectory: list[tuple[int, float, float, float]] = []
         self.frames_read = 0
         self._said_names = False
+        self._said_body = False
 
     def occupancy_map(self) -> tuple[OccupancyGrid | None, dict[str, Any]]:
         """The map the bag recorded (:func:`~floorsight.io.bags.read_map`), for the run's
@@ -92,10 +96,7 @@ class BagSource:
             if kind == "tf":
                 stamp, parent, child, T, static = item
                 try:
-                    if static:
-                        self.tree.set_static(parent, child, T)
-                    else:
-                        self.tree.add(parent, child, stamp, T)
+                    self.tree.put(parent, child, stamp, T, static)
                 except TransformLookupError as err:
                     self._bad("/tf", str(err))
                     continue
@@ -141,14 +142,14 @@ class BagSource:
                                       (self.names.base, names.base)) if a != b),
                 " / ".join(f"{b!r}" for a, b in ((self.names.map, names.map),
                                                   (self.names.base, names.base)) if a != b))
+        if names.camera and frame.frame_id != names.camera:
+            frame = replace(frame, frame_id=names.camera,
+                            camera_info=replace(frame.camera_info, frame_id=names.camera))
         try:
-            T_base_cam = self.tree.lookup(names.base, frame.frame_id, frame.stamp_ns)
+            T_base_cam = self.mount(names.base, frame.frame_id, frame.stamp_ns)
         except TransformLookupError as err:
             if self._mount_missing(names.base, frame.frame_id):
-                raise BagError(
-                    f"no transform from {names.base} to the camera frame {frame.frame_id} "
-                    f"in /tf_static or /tf (the camera mount; {err}); record /tf_static "
-                    "with the bag") from err
+                raise BagError(self._no_mount(names.base, frame.frame_id)) from err
             self._no_pose(frame, err)
             return None
         try:
@@ -159,6 +160,27 @@ class BagSource:
         p = T_map_base.to_pose2d()
         self.trajectory.append((frame.stamp_ns, p.x, p.y, p.yaw))
         return PosedFrame(frame, T_map_base, T_base_cam, map_frame=names.map)
+
+    def mount(self, base: str, camera: str, stamp_ns: int) -> Transform:
+        """The camera's optical frame in ``base`` at ``stamp_ns``; a body-convention
+        camera frame (x forward, z up) is turned into its optical frame (said once)."""
+        T, converted = optical_mount(self.tree.lookup(base, camera, stamp_ns))
+        if converted and not self._said_body:
+            self._said_body = True
+            log.warning("the camera frame %r is a body frame (x forward, z up): using its "
+                        "optical frame (z forward, x right, y down; REP 103)", camera)
+        return T
+
+    def _no_mount(self, base: str, camera: str) -> str:
+        frames = ", ".join(sorted(self.tree.frames)) or "none"
+        if not self.tree.has(camera):
+            return (f"the images' frame {camera!r} is not in the bag's TF (frames: {frames}): "
+                    "record /tf_static (the camera mount) with the bag, or give "
+                    "--camera-frame FRAME, the camera's frame in TF (e.g. "
+                    "camera_rgb_optical_frame)")
+        return (f"no transform from {base} to the camera frame {camera!r} in /tf_static or "
+                f"/tf (the camera mount; frames: {frames}); record /tf_static with the bag, "
+                "or give --camera-frame FRAME")
 
     def _mount_missing(self, base: str, camera: str) -> bool:
         if not self.tree.has(camera):

@@ -31,6 +31,7 @@ from floorsight.atomic import ensure_folder
 from floorsight.errors import BagError, InvalidParameterError, OutputError, brief
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
+from floorsight.io.drivers import driver_style
 from floorsight.io.ros1_msgdefs import MSGDEFS as ROS1_MSGDEFS
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.types import CameraInfo, Frame, LaserScan, Odometry, Pose2D
@@ -104,7 +105,9 @@ class SimBagWriter:
 
     ``compressed=True`` writes the camera as a real robot's recording usually holds it:
     image_transport's ``…/image_raw/compressed`` (JPEG) and ``…/compressedDepth`` (PNG of
-    millimetres) instead of raw images.
+    millimetres) instead of raw images. ``driver`` stamps the camera and links it in TF as
+    a real driver and URDF do (:mod:`floorsight.io.drivers`: ``noetic_cv_camera``,
+    ``jazzy_gazebo``).
 
     Raises:
         BagError: an unknown format, or ``path`` exists.
@@ -113,8 +116,9 @@ class SimBagWriter:
 
     def __init__(self, path: str | Path, fmt: str, camera: CameraInfo,
                  T_base_cam: Transform, laser_xyz: tuple[float, float, float],
-                 compressed: bool = False) -> None:
-        self.compressed = compressed
+                 compressed: bool = False, driver: str = "sim") -> None:
+        self.style = driver_style(driver)
+        self.compressed = compressed or self.style.compressed
         if fmt not in FORMATS:
             raise BagError(f"bag format {fmt!r}: allowed {', '.join(FORMATS)}")
         self.path = Path(path)
@@ -216,8 +220,9 @@ class SimBagWriter:
         s = odom.stamp_ns
         if not self._static_written:
             T_base_laser = Transform(np.eye(3), np.array(self.laser_xyz))
-            tfs = [self._transform(s, "base_footprint", self.camera.frame_id, self.T_base_cam),
-                   self._transform(s, "base_footprint", "base_scan", T_base_laser)]
+            tfs = [self._transform(s, parent, child, T) for parent, child, T in
+                   self.style.links(self.T_base_cam, self.camera.frame_id)]
+            tfs.append(self._transform(s, "base_footprint", "base_scan", T_base_laser))
             self._write("/tf_static", "tf2_msgs/msg/TFMessage", s,
                         self._T("tf2_msgs/msg/TFMessage")(transforms=tfs))
             self._static_written = True
@@ -252,7 +257,7 @@ class SimBagWriter:
                 range_min=scan.range_min, range_max=scan.range_max,
                 ranges=scan.ranges.astype(np.float32), intensities=np.zeros(0, np.float32)))
         if frame is not None:
-            fid = frame.camera_info.frame_id
+            fid = self.style.stamped_frame(frame.camera_info.frame_id)
             if self.compressed:
                 self._write(RGB + "/compressed", "sensor_msgs/msg/CompressedImage", s,
                             self._compressed(s, fid, msgconv.compressed_fields(frame.bgr)))
@@ -260,7 +265,7 @@ class SimBagWriter:
                 self._write(RGB, "sensor_msgs/msg/Image", s,
                             self._image(s, fid, msgconv.image_fields(frame.bgr, "bgr8")))
             self._write(RGB_INFO, "sensor_msgs/msg/CameraInfo", s, self._camera_info(s, fid))
-            if frame.depth is not None:
+            if frame.depth is not None and self.style.depth:
                 if self.compressed:
                     self._write(DEPTH + "/compressedDepth", "sensor_msgs/msg/CompressedImage",
                                 s, self._compressed(

@@ -375,6 +375,7 @@ class GarbagePipeline:
                         f.stamp_ns, f.depth if self.use_depth else None,
                         frame_id=posed.map_frame, params=self.params.floor)
         cam = (posed.T_map_base @ posed.T_base_cam).t
+        self.map.frame_id = posed.map_frame   # the frame the source placed it in (odom)
         confirmed = self.map.update(dets, f.stamp_ns, (float(cam[0]), float(cam[1])))
         return FrameResult(f.stamp_ns, seg, dets, confirmed)
 

@@ -65,39 +65,57 @@ NODES: dict[str, dict[str, Any]] = {
     },
     "garbage_detector": {
         "about": "find and map garbage on the floor; markers, poses, files",
-        "params": {
-            "pipeline": ("floor", "floor, thesis or learned"),
-            "map_frame": ("map", "the fixed frame of the map"),
-            "base_frame": ("base_footprint", "the robot's base frame"),
-            "transport": ("raw", "raw or compressed (colour /compressed, depth "
-                                 "/compressedDepth)"),
-            "use_depth": ("auto", "auto (RGB only when no depth arrives), true or false"),
-            "params_file": ("", "YAML file of pipeline thresholds (floor:, thesis:, map:)"),
-            "floor/NAME": ("", "one floor-pipeline threshold, e.g. _floor/max_distance:=2.4"),
-            "thesis/NAME": ("", "one thesis-pipeline threshold, e.g. _thesis/rgb_min:=150"),
-            "map/NAME": ("", "one garbage-map threshold, e.g. _map/confirm_sightings:=5"),
-            "out": ("", "folder: the results files are written there on shutdown"),
-        },
+        "params": {},      # the live core's own list: see _garbage_params
         "topics": "subscribes camera/rgb/image_raw, camera/rgb/camera_info, "
                   "camera/depth/image_raw, /tf, /tf_static; publishes garbage/markers, "
                   "garbage/poses, garbage/image, ~diagnostics (JSON counts every 2 s)",
+        "topics_ros2": "subscribes /camera/image_raw, /camera/camera_info, "
+                       "/camera/depth/image_raw, /tf, /tf_static, /map; publishes "
+                       "/garbage/markers, /garbage/poses, /garbage/image, ~/state (JSON "
+                       "counts with each frame)",
     },
 }
 
 
-def node_help(name: str) -> str:
-    """The ``--help`` text of one node.
+def _garbage_params(ros2: bool) -> dict[str, tuple[Any, str]]:
+    """The garbage detector's parameters: the live core's, the same on ROS 1 and ROS 2."""
+    from dataclasses import fields
+
+    from floorsight.runs.live import PARAM_HELP, LiveParams
+
+    sep = "." if ros2 else "/"
+    out: dict[str, tuple[Any, str]] = {f.name: (f.default, PARAM_HELP[f.name])
+                                       for f in fields(LiveParams)}
+    for section, example in (("floor", "max_distance:=2.4"), ("thesis", "rgb_min:=150"),
+                             ("learned", "score_threshold:=0.4"),
+                             ("map", "confirm_sightings:=5")):
+        flag = "-p " if ros2 else "_"
+        out[f"{section}{sep}NAME"] = ("", f"one {section} threshold, e.g. "
+                                          f"{flag}{section}{sep}{example}")
+    return out
+
+
+def node_help(name: str, ros2: bool = False) -> str:
+    """The ``--help`` text of one node (``ros2``: as ``-p name:=value`` parameters).
 
     Example:
         >>> node_help("colour_search").splitlines()[0]
         'floorsight ros colour_search: face each coloured pillar in turn, stop, wait, go on'
+        >>> "-p camera_frame:=" in node_help("garbage_detector", ros2=True)
+        True
     """
     n = NODES[name]
-    lines = [f"floorsight ros {name}: {n['about']}", "",
-             f"usage: floorsight ros {name} [_param:=value ...] [topic:=remapped ...]", "",
-             "parameters (private, ~name):"]
-    for key, (default, text) in n["params"].items():
+    params = _garbage_params(ros2) if name == "garbage_detector" else n["params"]
+    if ros2:
+        lines = [f"floorsight ros2 {name}: {n['about']}", "",
+                 f"usage: floorsight ros2 {name} [--ros-args -p name:=value ... "
+                 "-r from:=to ...]", "", "parameters (an unknown one is an error):"]
+    else:
+        lines = [f"floorsight ros {name}: {n['about']}", "",
+                 f"usage: floorsight ros {name} [_param:=value ...] [topic:=remapped ...]", "",
+                 "parameters (private, ~name):"]
+    for key, (default, text) in params.items():
         d = "unset" if default is None else repr(default)
-        lines.append(f"  _{key}:=  {text} (default {d})")
-    lines += ["", f"topics: {n['topics']}"]
+        lines.append(f"  {'-p ' if ros2 else '_'}{key}:=  {text} (default {d})")
+    lines += ["", f"topics: {n.get('topics_ros2', n['topics']) if ros2 else n['topics']}"]
     return "\n".join(lines)

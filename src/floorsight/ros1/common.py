@@ -7,6 +7,7 @@ Parameters come from the private namespace (``_world:=line_following`` on the co
 
 from __future__ import annotations
 
+import logging
 import math
 from collections import Counter
 from collections.abc import Callable
@@ -57,11 +58,30 @@ def number_param(name: str, default: float, lo: float | None = None,
     return v
 
 
+class RosLogHandler(logging.Handler):
+    """floorsight's own log records (the core's warnings) as the node's rosout lines."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        text = f"{rospy.get_name()}: {record.getMessage()}"
+        if record.levelno >= logging.ERROR:
+            rospy.logerr(text)
+        elif record.levelno >= logging.WARNING:
+            rospy.logwarn(text)
+        else:
+            rospy.loginfo(text)
+
+
 def start_node(name: str) -> None:
-    """``rospy.init_node`` and forget private parameters a previous run left on the
-    parameter server when this one stops (they would be reused on a restart)."""
+    """``rospy.init_node``, floorsight's log into rosout, and forget private parameters a
+    previous run left on the parameter server when this one stops (they would be reused
+    on a restart)."""
     rospy.init_node(name)
     me = rospy.get_name()
+    fs = logging.getLogger("floorsight")
+    if not any(isinstance(h, RosLogHandler) for h in fs.handlers):
+        fs.addHandler(RosLogHandler())
+        fs.setLevel(logging.INFO)
+        fs.propagate = False
 
     def forget() -> None:
         try:

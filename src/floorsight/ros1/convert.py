@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import Pose, Quaternion, TransformStamped
+from geometry_msgs.msg import Pose, PoseArray, Quaternion, TransformStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image, LaserScan
 from std_msgs.msg import Header
+from visualization_msgs.msg import Marker, MarkerArray
 
 from floorsight.geometry.transform import Transform
 from floorsight.io import msgconv
@@ -139,3 +140,39 @@ def pose_msg(x: float, y: float, yaw: float = 0.0) -> Pose:
     p.position.x, p.position.y = x, y
     p.orientation = Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
     return p
+
+
+def garbage_markers(items: list[Any], frame: str, stamp_ns: int, shown: set[int]
+                    ) -> tuple[MarkerArray, PoseArray]:
+    """The garbage map as RViz shows it: one cylinder per item with its stable id, DELETE
+    for ids shown before and merged away (no ghosts), DELETEALL while nothing is shown.
+
+    Args:
+        items: the map's confirmed items (``id``, ``x``, ``y``, ``kind``).
+        frame: the map frame.
+        stamp_ns: the stamp of the frame that changed the map.
+        shown: the ids published last time.
+
+    Returns:
+        The markers and the items' poses.
+    """
+    stamp = ros_time(stamp_ns)
+    ids = {it.id for it in items}
+    arr = MarkerArray()
+    if not items and not shown:
+        arr.markers.append(Marker(ns="garbage", action=Marker.DELETEALL))
+    for gone in sorted(shown - ids):
+        arr.markers.append(Marker(ns="garbage", id=gone, action=Marker.DELETE))
+    for it in items:
+        m = Marker(ns="garbage", id=it.id, type=Marker.CYLINDER, action=Marker.ADD,
+                   pose=pose_msg(it.x, it.y), text=it.kind)
+        m.pose.position.z = 0.02
+        m.scale.x = m.scale.y = 0.12
+        m.scale.z = 0.04
+        m.color.r, m.color.g, m.color.b, m.color.a = 1.0, 0.3, 0.1, 0.9
+        arr.markers.append(m)
+    for m in arr.markers:
+        m.header.frame_id, m.header.stamp = frame, stamp
+    poses = PoseArray(poses=[pose_msg(it.x, it.y) for it in items])
+    poses.header.frame_id, poses.header.stamp = frame, stamp
+    return arr, poses

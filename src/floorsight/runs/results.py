@@ -37,7 +37,7 @@ from floorsight.io.results import json_default, write_json
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.mapping.route import plan_route
 from floorsight.runs.garbage import GarbageRun
-from floorsight.viz.draw import detection_labels, draw_detections
+from floorsight.viz.draw import draw_scored
 from floorsight.viz.garbage_plot import plot_garbage_map
 from floorsight.viz.report import ReportItem, map_crop, write_report
 
@@ -127,8 +127,7 @@ def write_results(out: Path, run: GarbageRun, truth: np.ndarray | None = None,
     for k, (frame, results) in enumerate(run.samples):
         for n, fr in results.items():
             if fr is not None:
-                img = draw_detections(frame.bgr, [d.bbox for d in fr.detections],
-                                      detection_labels(fr.detections))
+                img = draw_scored(frame.bgr, fr.detections)
                 rel = f"frames/frame{k:02d}_{n}.png"
                 write_image(out / rel, img)
                 frame_files.append((f"frame {k} ({n} pipeline): {len(fr.detections)} "

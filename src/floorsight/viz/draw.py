@@ -130,6 +130,20 @@ def detection_labels(detections: Sequence[Any]) -> list[str]:
     return [scored_label(d.kind, d.score) for d in detections]
 
 
+def draw_scored(image: np.ndarray, detections: Sequence[Any]) -> np.ndarray:
+    """A copy of ``image`` with each detection's box and ``kind score`` label (anything
+    with ``bbox``, ``kind`` and ``score``), as every annotated frame shows them.
+
+    Args:
+        image: BGR uint8 or grey image.
+        detections: the detections (e.g. a frame result's).
+
+    Returns:
+        H x W x 3 BGR uint8 copy with the drawing.
+    """
+    return draw_detections(image, [d.bbox for d in detections], detection_labels(detections))
+
+
 def draw_detections(image: np.ndarray, boxes: list[tuple[int, int, int, int]],
                     labels: list[str], colour: tuple = GREEN) -> np.ndarray:
     """A copy of ``image`` with labelled boxes (x, y, w, h).
