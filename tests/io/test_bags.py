@@ -52,9 +52,12 @@ def test_processing_a_bag_matches_the_live_run(recorded, fmt):
         path = path / "run_mcap.mcap"          # the file inside the folder works too
     with BagSource([path]) as source:
         run = run_garbage(source)
-        assert source.topic_names() == {"rgb": "/camera/rgb/image_raw",
-                                        "depth": "/camera/depth/image_raw",
-                                        "info": "/camera/rgb/camera_info"}
+        # Noetic's TurtleBot3 topic names in ROS 1 bags, Jazzy's in ROS 2 bags
+        ros1 = fmt == "ros1"
+        assert source.topic_names() == {
+            "rgb": "/camera/rgb/image_raw" if ros1 else "/camera/image_raw",
+            "depth": "/camera/depth/image_raw",
+            "info": "/camera/rgb/camera_info" if ros1 else "/camera/camera_info"}
         assert not source.skipped and not source.bad_messages
     assert run.main.frames == live.frames > 30 and not run.main.skipped
     got = run.main.map.items(confirmed_only=False)

@@ -69,11 +69,11 @@ def test_bag_without_tf_static_is_the_documented_one_line_error(recorded, tmp_pa
 
 @pytest.mark.parametrize("fmt", list(FORMATS))
 def test_corrupt_first_image_is_counted_and_skipped(recorded, tmp_path, fmt):
+    rgb = "/camera/rgb/image_raw" if fmt == "ros1" else "/camera/image_raw"
     bag = rewrite(recorded / FORMATS[fmt], tmp_path / FORMATS[fmt], fmt,
-                  lambda topic, i, raw: raw[:10] if topic.endswith("rgb/image_raw") and i == 0
-                  else raw)
+                  lambda topic, i, raw: raw[:10] if topic == rgb and i == 0 else raw)
     source, run = process_bags([bag])
-    assert source.bad_messages["/camera/rgb/image_raw"] == 1
+    assert source.bad_messages[rgb] == 1
     assert run.main.frames == STEPS - 1
 
 

@@ -138,3 +138,60 @@ def detect_and_compare(procs: Procs, dds_domain: int, tmp_path: Path, bridge_arg
     assert isinstance(pa, idl.PoseArray)
     published = np.array([[p.position.x, p.position.y] for p in pa.poses]).reshape(-1, 2)
     np.testing.assert_allclose(published, live, atol=1e-9)
+
+
+def test_a_jazzy_recording_played_into_the_node_maps_what_process_maps(
+        procs: Procs, dds_domain: int, tmp_path: Path) -> None:
+    """A recording as ROS 2 Jazzy's Gazebo TurtleBot3 makes it (no depth, images stamped
+    with the body frame ``camera_rgb_frame``, the URDF's chain), played by ``floorsight
+    ros2 play`` into the ROS 2 garbage_detector: the node places its items as ``process``
+    places them from the same bag, within 10 cm of the true litter."""
+    import dataclasses
+
+    from floorsight.io.bags import SimBagWriter
+    from floorsight.sim.simulator import Simulator
+
+    bag = tmp_path / "jazzy"
+    with Simulator("supermarket_aisle", robot_profile("waffle_pi", (320, 240)), seed=0,
+                   garbage_seed=0) as sim, \
+            SimBagWriter(bag, "mcap", sim.camera_info, sim.T_base_camera,
+                         sim.robot.laser_xyz, driver="jazzy_gazebo") as w:
+        w.write_map(occupancy_from_world(sim.world), sim.stamp_ns)
+        for _ in range(90):
+            step = sim.step((0.25, 0.0), 1 / 10)
+            w.write_step(dataclasses.replace(step.frame, depth=None), step.odom, step.scan,
+                         step.truth.pose)
+        truth = np.array([o.position[:2] for o in sim.scene.objects
+                          if o.category == "garbage"])
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "floorsight.cli.main", "process", str(bag),
+                        "--out", str(tmp_path / "p")], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr
+    offline = np.array([it["position"] for it in json.loads(
+        (tmp_path / "p" / "garbage.json").read_text())["items"]]).reshape(-1, 2)
+    out = tmp_path / "live"
+    d = str(dds_domain)
+    detector = procs.start("ros2", "garbage_detector", "--domain-id", d, "--ros-args",
+                           "-p", f"out:={out}", name="garbage_detector")
+    player = procs.start("ros2", "play", str(bag), "--domain-id", d, "--rate", "0.5",
+                         name="play")
+    wait_for(lambda: player.poll() is not None, 120, "ros2 play to finish",
+             procs=[player, detector])
+    assert player.returncode == 0, procs.logs()
+    import time
+
+    time.sleep(1.0)
+    assert procs.stop(detector) == 0, procs.logs()
+    metrics = json.loads((out / "metrics.json").read_text())
+    live = np.array([it["position"] for it in json.loads(
+        (out / "garbage.json").read_text())["items"]]).reshape(-1, 2)
+    assert metrics["run"]["frames"] >= 60 and metrics["run"]["rgb_only"], metrics
+    assert len(offline) >= 2
+    matched = sum(np.min(np.hypot(*(offline - q).T)) < 0.05 for q in live)
+    assert matched >= len(offline) - 1 and abs(len(live) - len(offline)) <= 1, \
+        (live.tolist(), offline.tolist())
+    near = np.linalg.norm(live[:, None] - truth[None], axis=2).min(axis=1)
+    assert (near < 0.10).sum() >= 2, near

@@ -8,13 +8,13 @@ import typer
 from floorsight.errors import InvalidParameterError
 
 NODE_NAMES = ("sim_bridge", "line_follower", "colour_search", "garbage_detector")
-TOOLS = ("topics", "echo", "router")
+TOOLS = ("topics", "echo", "router", "play")
 
 
 def ros2(
     ctx: typer.Context,
     what: str = typer.Argument("--help", help=f"A node ({', '.join(NODE_NAMES)}), or "
-                               "'topics', 'echo TOPIC', 'router' (a Zenoh router)."),
+                               "'topics', 'echo TOPIC', 'play BAG', 'router' (a Zenoh router)."),
     middleware: str = typer.Option(None, "--middleware", help="dds or zenoh (default: "
                                    "from RMW_IMPLEMENTATION, else dds)."),
     domain_id: int = typer.Option(None, "--domain-id", help="ROS domain id (default: "
@@ -27,6 +27,9 @@ def ros2(
     once: bool = typer.Option(False, "--once", help="echo: one message."),
     wait: float = typer.Option(2.0, "--wait", help="topics/echo: seconds of discovery."),
     timeout: float = typer.Option(None, "--timeout", help="echo: give up after S s."),
+    rate: float = typer.Option(1.0, "--rate", help="play: speed (1: as recorded)."),
+    clock: bool = typer.Option(False, "--clock", help="play: publish the bag's time on "
+                               "/clock."),
     listen: str = typer.Option("tcp/127.0.0.1:7447", "--listen",
                                help="router: the endpoint to listen on."),
 ) -> None:
@@ -57,6 +60,10 @@ def ros2(
     from floorsight.ros2 import tools
     from floorsight.ros2.transport import open_transport
 
+    if what == "play" and len(ctx.args) != 1:
+        raise InvalidParameterError("ros2 play needs one BAG (a ROS 2 .db3 or .mcap bag)")
+    if what == "play" and not 0.01 <= rate <= 100:
+        raise InvalidParameterError(f"--rate {rate}: allowed 0.01-100")
     if what == "echo" and len(ctx.args) != 1:
         raise InvalidParameterError("ros2 echo needs one TOPIC, e.g. ros2 echo /odom")
     t = open_transport(middleware, node_name="floorsight_cli", zenoh_connect=zenoh_connect,
@@ -65,6 +72,10 @@ def ros2(
         if what == "topics":
             for topic, types in tools.list_topics(t, wait):
                 typer.echo(f"{topic} [{', '.join(types)}]")
+            return
+        if what == "play":
+            sent = tools.play(t, ctx.args[0], rate=rate, clock=clock)
+            typer.echo(f"played {sent} messages of {ctx.args[0]}")
             return
         tools.echo(t, ctx.args[0], typer.echo, count=1 if once else count, wait_s=wait,
                    timeout=timeout)

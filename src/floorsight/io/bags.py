@@ -39,6 +39,10 @@ from floorsight.types import CameraInfo, Frame, LaserScan, Odometry, Pose2D
 FORMATS = ("ros1", "ros2", "mcap")
 RGB, RGB_INFO = "/camera/rgb/image_raw", "/camera/rgb/camera_info"
 DEPTH, DEPTH_INFO = "/camera/depth/image_raw", "/camera/depth/camera_info"
+#: The camera topics of a recording: Noetic's TurtleBot3 names in ROS 1 bags, Jazzy's
+#: (``/camera/image_raw``, ``/camera/camera_info``) in ROS 2 bags.
+CAMERA_TOPICS = {True: (RGB, RGB_INFO, DEPTH, DEPTH_INFO),
+                 False: ("/camera/image_raw", "/camera/camera_info", DEPTH, DEPTH_INFO)}
 TF_MSG = "geometry_msgs/TransformStamped[] transforms\n"
 COMPRESSED = "sensor_msgs/msg/CompressedImage"
 log = logging.getLogger(__name__)
@@ -257,23 +261,24 @@ class SimBagWriter:
                 range_min=scan.range_min, range_max=scan.range_max,
                 ranges=scan.ranges.astype(np.float32), intensities=np.zeros(0, np.float32)))
         if frame is not None:
+            rgb, rgb_info, depth, depth_info = CAMERA_TOPICS[self.ros1]
             fid = self.style.stamped_frame(frame.camera_info.frame_id)
             if self.compressed:
-                self._write(RGB + "/compressed", "sensor_msgs/msg/CompressedImage", s,
+                self._write(rgb + "/compressed", "sensor_msgs/msg/CompressedImage", s,
                             self._compressed(s, fid, msgconv.compressed_fields(frame.bgr)))
             else:
-                self._write(RGB, "sensor_msgs/msg/Image", s,
+                self._write(rgb, "sensor_msgs/msg/Image", s,
                             self._image(s, fid, msgconv.image_fields(frame.bgr, "bgr8")))
-            self._write(RGB_INFO, "sensor_msgs/msg/CameraInfo", s, self._camera_info(s, fid))
+            self._write(rgb_info, "sensor_msgs/msg/CameraInfo", s, self._camera_info(s, fid))
             if frame.depth is not None and self.style.depth:
                 if self.compressed:
-                    self._write(DEPTH + "/compressedDepth", "sensor_msgs/msg/CompressedImage",
+                    self._write(depth + "/compressedDepth", "sensor_msgs/msg/CompressedImage",
                                 s, self._compressed(
                                     s, fid, msgconv.compressed_depth_fields(frame.depth)))
                 else:
-                    self._write(DEPTH, "sensor_msgs/msg/Image", s, self._image(
+                    self._write(depth, "sensor_msgs/msg/Image", s, self._image(
                         s, fid, msgconv.depth_fields(frame.depth, "32FC1")))
-                self._write(DEPTH_INFO, "sensor_msgs/msg/CameraInfo", s,
+                self._write(depth_info, "sensor_msgs/msg/CameraInfo", s,
                             self._camera_info(s, fid))
         self._steps += 1
         if not self.ros1 and self._steps % self.SYNC_EVERY == 0:

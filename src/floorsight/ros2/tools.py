@@ -152,3 +152,61 @@ def echo(transport: Transport, topic: str, out: Callable[[str], None], *,
             if count > 0 and printed >= count:
                 break
     return printed
+
+
+#: Topics a recorder keeps latched (published transient local, as their publishers did).
+LATCHED_TOPICS = ("/tf_static", "/map")
+
+
+def play(transport: Transport, bag: str, *, rate: float = 1.0, clock: bool = False,
+         wait_s: float = 1.0, on_progress: Callable[[int, int], None] | None = None) -> int:
+    """Publish a ROS 2 bag's messages (``.db3`` or ``.mcap``) as ``ros2 bag play`` does: the
+    recorded CDR bytes as they are, at their recorded pace (``rate`` times), ``/tf_static``
+    and ``/map`` transient local, and with ``clock`` the bag's time on ``/clock``.
+
+    Args:
+        transport: an open middleware session.
+        bag: the bag folder or file.
+        rate: playback speed (1: as recorded).
+        clock: also publish ``/clock`` (rosgraph_msgs/msg/Clock) every message.
+        wait_s: seconds of discovery before the first message, so subscribers are matched.
+        on_progress: called with (messages sent, messages in the bag).
+
+    Returns:
+        How many messages were published.
+
+    Raises:
+        BagError: not a readable ROS 2 bag.
+    """
+    from floorsight.errors import BagError
+    from floorsight.io.bags import open_bags
+    from floorsight.ros2 import messages as msgs
+    from floorsight.ros2 import qos as qos_mod
+
+    reader = open_bags([bag])
+    try:
+        if not reader.is2:
+            raise BagError(f"{bag}: a ROS 1 bag; ros2 play plays ROS 2 bags (.db3, .mcap); "
+                           "use rosbag play for ROS 1")
+        pubs = {c.topic: transport.publisher(c.topic, c.msgtype, qos_mod.LATCHED
+                                             if c.topic in LATCHED_TOPICS else qos_mod.DEFAULT)
+                for c in reader.connections}
+        clock_pub = transport.publisher("/clock", "rosgraph_msgs/msg/Clock", qos_mod.DEFAULT) \
+            if clock else None
+        time.sleep(wait_s)
+        total, sent = reader.message_count, 0
+        start_bag, start_wall = None, time.monotonic()
+        for conn, stamp, raw in reader.messages():
+            start_bag = stamp if start_bag is None else start_bag
+            ahead = (stamp - start_bag) / 1e9 / rate - (time.monotonic() - start_wall)
+            if ahead > 0:
+                time.sleep(ahead)
+            if clock_pub is not None:
+                clock_pub.write(wire.serialize(msgs.clock_msg(stamp), "rosgraph_msgs/msg/Clock"))
+            pubs[conn.topic].write(bytes(raw), stamp)
+            sent += 1
+            if on_progress is not None:
+                on_progress(sent, total)
+        return sent
+    finally:
+        reader.close()

@@ -388,16 +388,16 @@ class LiveDetector:
 
     def _without_depth(self, stamp: int) -> bool:
         """Whether the frame at ``stamp`` goes without depth: forced, or (auto) no depth
-        within the second of image stamps before it, once a second of images has come."""
+        within the second before it, once a second of images has come without any."""
         if self.params.use_depth != "auto":
             return self.params.use_depth == "false"
-        assert self.first_rgb is not None
-        if stamp - self.first_rgb < 10**9:
-            return False                 # depth may still be on its way
         newest = max(self.streams.depth, default=None)
         if newest is not None and stamp - newest < 10**9:
-            return False
+            return False                 # depth is coming: wait for this frame's
         if not self.rgb_only:
+            assert self.first_rgb is not None
+            if max(self.streams.rgb) - self.first_rgb < 10**9:
+                return False             # depth may still be on its way
             self.rgb_only = True
             log.info("no depth: placing items on the floor plane from the camera mount "
                      "(RGB only)")
