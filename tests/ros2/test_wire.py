@@ -18,7 +18,12 @@ from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.ros2 import messages as msgs
 from floorsight.ros2 import names, tb3, wire
 from floorsight.ros2.qos import DEFAULT, LATCHED, SENSOR_DATA, TF, QoS
-from floorsight.ros2.transport_zenoh import attachment, data_keyexpr, parse_attachment
+from floorsight.ros2.transport_zenoh import (
+    attachment,
+    data_keyexpr,
+    labelled_attachment,
+    parse_attachment,
+)
 from floorsight.types import CameraInfo, LaserScan, Pose2D
 
 S = 1_234_567_891_011
@@ -177,14 +182,22 @@ def test_dds_qos_carries_xcdr1_and_the_type_hash() -> None:
 
 
 def test_zenoh_attachment_is_zenoh_ext_serialisation() -> None:
+    """rmw_zenoh 0.2.4+ serialises (int64 sequence number, int64 timestamp,
+    std::array<uint8_t, 16> GID) with zenoh-ext's serializer; zenoh's own Python
+    serialiser gives the same bytes for the same values. The older labelled layout is
+    still read."""
     from zenoh.ext import Int64, z_serialize
 
     gid = bytes(range(16))
     ours = attachment(42, S, gid)
-    theirs = z_serialize(("sequence_number", Int64(42), "source_timestamp", Int64(S),
-                          "source_gid", gid)).to_bytes()
-    assert ours == theirs
-    assert parse_attachment(ours) == {"sequence_number": 42, "source_timestamp": S,
-                                      "source_gid": gid}
+    theirs = z_serialize((Int64(42), Int64(S), gid)).to_bytes()
+    assert ours == theirs and len(ours) == 33
+    want = {"sequence_number": 42, "source_timestamp": S, "source_gid": gid}
+    assert parse_attachment(ours) == want
+    old = z_serialize(("sequence_number", Int64(42), "source_timestamp", Int64(S),
+                       "source_gid", gid)).to_bytes()
+    assert labelled_attachment(42, S, gid) == old and parse_attachment(old) == want
+    with pytest.raises(InvalidParameterError):
+        parse_attachment(ours[:-1])
     assert SENSOR_DATA.zenoh_keyexpr() == "2::,5:,:,:,,"
     assert LATCHED.zenoh_keyexpr() == ":1:,1:,:,:,,"

@@ -23,10 +23,9 @@ def key(domain: int, topic: str, msgtype: str) -> str:
 
 
 def _attachment(seq: int, stamp: int, gid: bytes) -> bytes:
-    def s(t: str) -> bytes:
-        return bytes([len(t)]) + t.encode()
-    return (s("sequence_number") + struct.pack("<q", seq) + s("source_timestamp")
-            + struct.pack("<q", stamp) + s("source_gid") + bytes([len(gid)]) + gid)
+    """rmw_zenoh 0.2.4+'s attachment, built from its attachment_helpers.cpp: int64 sequence
+    number, int64 source timestamp, the GID as a zenoh-ext sequence (length 16, bytes)."""
+    return struct.pack("<qq", seq, stamp) + bytes([len(gid)]) + gid
 
 
 def test_plain_zenoh_sees_images_and_drives_the_sim_bridge(procs: Procs, domain_id: int
@@ -73,13 +72,13 @@ def test_plain_zenoh_sees_images_and_drives_the_sim_bridge(procs: Procs, domain_
             (img, att0), (_, att1) = images[0], images[1]
         assert (img.width, img.height, img.encoding) == (160, 120, "rgb8")  # type: ignore
         assert len(img.data) == 160 * 120 * 3  # type: ignore[attr-defined]
-        # rmw_zenoh's attachment: sequence number (counting up), timestamp, 16-byte gid
-        assert att0.startswith(b"\x0fsequence_number")
-        seq0 = struct.unpack_from("<q", att0, 16)[0]
-        seq1 = struct.unpack_from("<q", att1, 16)[0]
+        # rmw_zenoh 0.2.4+'s attachment: sequence number (counting up), timestamp, the
+        # 16-byte GID, positionally (33 bytes)
+        assert len(att0) == len(att1) == 33 and att0[16] == 16
+        seq0, stamp = struct.unpack_from("<qq", att0)
+        seq1 = struct.unpack_from("<q", att1)[0]
         assert seq1 > seq0 >= 1
-        assert att0.endswith(att1[-16:]) and att0[-17] == 16
-        stamp = struct.unpack_from("<q", att0, 16 + 8 + 17)[0]
+        assert att0[17:] == att1[17:]
         assert abs(stamp - time.time_ns()) < 60 * 10**9
 
         # liveliness tokens: the node, its publishers and its subscriber are in the graph
@@ -91,6 +90,13 @@ def test_plain_zenoh_sees_images_and_drives_the_sim_bridge(procs: Procs, domain_
                 return all(any(w in t for t in tokens) for w in wanted)
         wait_for(seen, 20,
                  "the sim_bridge's liveliness tokens", procs=[router, bridge])
+        # the GID is rmw_zenoh's: XXH3-128 of the publisher's liveliness key
+        import xxhash
+
+        with lock:
+            image_token = next(t for t in tokens if wanted[1] in t)
+        digest = xxhash.xxh3_128(image_token.encode()).intdigest()
+        assert att0[17:] == digest.to_bytes(16, "little")
 
         x0 = odoms[-1].pose.pose.position.x  # type: ignore[attr-defined]
         T = TS.types

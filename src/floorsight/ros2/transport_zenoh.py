@@ -3,8 +3,13 @@
 
 - Data key expression: ``<domain>/<topic without leading slash>/<pkg::msg::dds_::Name_>/
   <RIHS01 hash>``; the payload is the message's plain ROS 2 CDR bytes.
-- Each sample's attachment: ``sequence_number`` (int64), ``source_timestamp`` (int64 ns)
-  and ``source_gid`` (16 bytes), in zenoh-ext serialisation (:func:`attachment`).
+- Each sample's attachment, as rmw_zenoh 0.2.4 and later (Jazzy's current releases) write
+  and read it: the sequence number (int64), the source timestamp (int64 ns) and the GID
+  (a 16-byte sequence), in that order, in zenoh-ext serialisation (:func:`attachment`,
+  from rmw_zenoh's ``attachment_helpers.cpp``). :func:`parse_attachment` also reads the
+  labelled layout (each value after its name) that floorsight wrote before.
+- An entity's GID is rmw_zenoh's: the XXH3-128 hash of its liveliness key, low 64 bits
+  then high 64 bits, little-endian (:func:`entity_gid`, from ``liveliness_utils.cpp``).
 - Liveliness tokens ``@ros2_lv/<domain>/<zid>/<node id>/<entity id>/<NN|MP|MS>/<enclave>/
   <namespace>/<node>[/<topic>/<type>/<hash>/<qos>]`` (slashes mangled to ``%``) so that the
   ROS 2 graph (``ros2 node list``, ``ros2 topic list``) sees the node and its topics.
@@ -18,8 +23,11 @@
 Example:
     >>> data_keyexpr(0, "/chatter", "std_msgs/msg/String")[:45]
     '0/chatter/std_msgs::msg::dds_::String_/RIHS01'
-    >>> attachment(1, 2, bytes(16))[:16]
-    b'\\x0fsequence_number'
+    >>> a = attachment(1, 2, bytes(16))
+    >>> a[:16].hex(), a[16], len(a)
+    ('01000000000000000200000000000000', 16, 33)
+    >>> parse_attachment(attachment(7, 8, bytes(range(16))))["sequence_number"]
+    7
 """
 
 from __future__ import annotations
@@ -77,29 +85,59 @@ def _zstr(s: str) -> bytes:
 
 
 def attachment(seq: int, stamp_ns: int, gid: bytes) -> bytes:
-    """rmw_zenoh's sample attachment (zenoh-ext serialiser: strings and buffers with a
-    LEB128 length, integers little-endian).
+    """rmw_zenoh's sample attachment (0.2.4 and later): zenoh-ext serialisation of the
+    sequence number, the source timestamp and the GID, in that order (integers
+    little-endian, the GID as a sequence: its LEB128 length, 16, then its bytes).
 
     Args:
         seq: the publisher's sequence number, from 1.
         stamp_ns: the source timestamp.
-        gid: the publisher's 16-byte GID.
+        gid: the publisher's 16-byte GID (:func:`entity_gid`).
 
     Returns:
-        ``"sequence_number"``, int64, ``"source_timestamp"``, int64, ``"source_gid"``,
-        16 bytes, serialised.
+        The 33 bytes.
     """
+    return struct.pack("<qq", seq, stamp_ns) + _leb128(len(gid)) + gid
+
+
+def labelled_attachment(seq: int, stamp_ns: int, gid: bytes) -> bytes:
+    """The labelled layout floorsight wrote before (each value after its name as a
+    zenoh-ext string); :func:`parse_attachment` still reads it."""
     return (_zstr("sequence_number") + struct.pack("<q", seq)
             + _zstr("source_timestamp") + struct.pack("<q", stamp_ns)
             + _zstr("source_gid") + _leb128(len(gid)) + gid)
 
 
+def entity_gid(liveliness_key: str) -> bytes:
+    """The GID rmw_zenoh gives an entity: XXH3-128 of its liveliness key expression, the
+    low 64 bits then the high 64 bits, each little-endian.
+
+    Example:
+        >>> entity_gid("").hex()       # XXH3-128 of nothing: 99aa06d3014798d86001c324468d497f
+        '7f498d4624c30160d8984701d306aa99'
+    """
+    import xxhash
+
+    return xxhash.xxh3_128(liveliness_key.encode()).intdigest().to_bytes(16, "little")
+
+
 def parse_attachment(raw: bytes) -> dict[str, Any]:
-    """The fields of an rmw_zenoh attachment (inverse of :func:`attachment`).
+    """The fields of an rmw_zenoh attachment, positional (:func:`attachment`) or labelled
+    (:func:`labelled_attachment`).
 
     Raises:
         InvalidParameterError: malformed bytes.
     """
+    if raw.startswith(_zstr("sequence_number")):
+        return _parse_labelled(raw)
+    if len(raw) < 17 or raw[16] != 16 or len(raw) != 33:
+        raise InvalidParameterError(f"Zenoh attachment of {len(raw)} bytes: expected 33 "
+                                    "(int64, int64, 16-byte GID)")
+    seq, stamp = struct.unpack_from("<qq", raw)
+    return {"sequence_number": seq, "source_timestamp": stamp, "source_gid": bytes(raw[17:])}
+
+
+def _parse_labelled(raw: bytes) -> dict[str, Any]:
     out: dict[str, Any] = {}
     i = 0
 
@@ -125,6 +163,8 @@ def parse_attachment(raw: bytes) -> dict[str, Any]:
             out[key] = bytes(raw[i:i + n])
             i += n
         else:
+            if i + 8 > len(raw):
+                raise InvalidParameterError("truncated Zenoh attachment")
             out[key] = struct.unpack_from("<q", raw, i)[0]
             i += 8
     return out
@@ -230,16 +270,17 @@ class ZenohTransport(Transport):
             else:
                 self._alive.add(key)
 
-    def _token(self, tail: str) -> None:
+    def _token(self, tail: str) -> str:
         key = f"{ADMIN_SPACE}/{self.domain_id}/{self.zid}/{self._node_id}/" + tail
         self._keep.append(self.session.liveliness().declare_token(key))
+        return key
 
-    def _entity_token(self, kind: str, topic: str, msgtype: str, qos: QoS) -> int:
+    def _entity_token(self, kind: str, topic: str, msgtype: str, qos: QoS) -> str:
+        """Declare an entity's liveliness token; returns its key (its GID's source)."""
         eid = next(self._ids)
-        self._token(f"{eid}/{kind}/%/{names.mangle(self.namespace)}/{self.node_name}/"
-                    f"{names.mangle(topic)}/{wire.dds_type_name(msgtype)}/"
-                    f"{wire.type_hash(msgtype)}/{qos.zenoh_keyexpr()}")
-        return eid
+        return self._token(f"{eid}/{kind}/%/{names.mangle(self.namespace)}/{self.node_name}/"
+                           f"{names.mangle(topic)}/{wire.dds_type_name(msgtype)}/"
+                           f"{wire.type_hash(msgtype)}/{qos.zenoh_keyexpr()}")
 
     def publisher(self, topic: str, msgtype: str, qos: QoS) -> RawPublisher:
         """A Zenoh publisher on the topic's key expression and its ``MP`` liveliness token
@@ -268,9 +309,7 @@ class ZenohTransport(Transport):
                   else zenoh.CongestionControl.DROP)
             pub = self.session.declare_publisher(key, reliability=rel, congestion_control=cc)
         self._keep.append(pub)
-        eid = self._entity_token("MP", topic, msgtype, qos)
-        gid = (self.zid.encode()[:8].ljust(8, b"\0") + struct.pack("<q", eid))[:16]
-        return _ZenohPublisher(pub, gid)
+        return _ZenohPublisher(pub, entity_gid(self._entity_token("MP", topic, msgtype, qos)))
 
     def subscribe(self, topic: str, msgtype: str, qos: QoS,
                   on_data: Callable[[bytes], None]) -> None:
