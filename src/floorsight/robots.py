@@ -78,7 +78,14 @@ class RobotProfile:
     colour: tuple[float, float, float] = field(default=(0.2, 0.2, 0.22))
     wheel_radius: float = 0.033
     wheel_separation: float = 0.287
-    imu_xyz: tuple[float, float, float] = (-0.032, 0.0, 0.068)
+    # turtlebot3_description's imu_joint on base_link (Waffle and Waffle Pi, Noetic and Jazzy)
+    imu_xyz: tuple[float, float, float] = (0.0, 0.0, 0.068)
+    #: the frame the camera driver stamps its images with: the optical frame (Noetic's
+    #: Gazebo plugin), or the body-convention camera_rgb_frame (Jazzy's Gazebo camera)
+    image_frame: str = "camera_rgb_optical_frame"
+    #: the ROS distribution whose TurtleBot3 model the profile follows
+    distro: str = "noetic"
+    camera_rate: float = 30.0
 
     def urdf_links(self) -> list[tuple[str, str, Transform]]:
         """The static TF links of the robot's URDF, as robot_state_publisher gives them:
@@ -124,6 +131,12 @@ WAFFLE_PI_CAMERA = CameraProfile(
     mount_xyz=(0.076, 0.0, 0.103), mount_rpy=(0.0, 0.0, 0.0),
     has_depth=False, rgb_offset=(0.003, 0.011, 0.009),
 )
+# ROS 2 Jazzy's Gazebo TurtleBot3 (turtlebot3_simulations, turtlebot3_gazebo/models/
+# turtlebot3_waffle/model.sdf): a plain camera (no depth) on camera_rgb_frame, 1920x1080 at
+# horizontal_fov 1.02974, 30 Hz, its images stamped with the link's name.
+WAFFLE_JAZZY_CAMERA = replace(WAFFLE_CAMERA, hfov=1.02974, has_depth=False)
+# .../turtlebot3_waffle_pi/model.sdf: the "picam", 640x480 at horizontal_fov 1.085595, 30 Hz.
+WAFFLE_PI_JAZZY_CAMERA = replace(WAFFLE_PI_CAMERA, hfov=1.085595)
 D435_FLOOR_CAMERA = CameraProfile(
     width=848, height=480, hfov=math.radians(85.2),
     mount_xyz=(0.12, 0.0, 0.45), mount_rpy=(0.0, math.radians(35.0), 0.0),
@@ -134,6 +147,10 @@ PROFILES: dict[str, RobotProfile] = {
     "waffle": RobotProfile("waffle", WAFFLE_CAMERA),
     "waffle_pi": RobotProfile("waffle_pi", WAFFLE_PI_CAMERA),
     "d435_floor": RobotProfile("d435_floor", D435_FLOOR_CAMERA),
+    "waffle_jazzy": RobotProfile("waffle_jazzy", WAFFLE_JAZZY_CAMERA,
+                                 image_frame="camera_rgb_frame", distro="jazzy"),
+    # the Waffle Pi's model names its camera link camera_rgb_optical_frame (its images say so)
+    "waffle_pi_jazzy": RobotProfile("waffle_pi_jazzy", WAFFLE_PI_JAZZY_CAMERA, distro="jazzy"),
 }
 
 

@@ -85,3 +85,38 @@ def test_plain_cyclonedds_sees_images_and_drives_the_sim_bridge(
     static = procs.run("ros2", "echo", "/tf_static", "--once", "--domain-id", d)
     assert "child_frame_id: camera_rgb_optical_frame" in static.stdout, static.stdout
     assert procs.stop(bridge) == 0, procs.logs()
+
+
+def test_a_jazzy_profile_bridge_publishes_what_jazzy_gazebo_does(
+        procs: Procs, dds_domain: int) -> None:
+    """``-p profile:=waffle_jazzy``: the URDF's whole static tree, ``/imu`` and
+    ``/joint_states``, no depth, and the camera stamped with the body frame
+    ``camera_rgb_frame`` at the Jazzy model's field of view."""
+    import math
+    import re
+
+    d = str(dds_domain)
+    bridge = procs.start("ros2", "sim_bridge", "--domain-id", d, "--ros-args",
+                         "-p", "profile:=waffle_jazzy", "-p", "size:=160x90",
+                         "-p", "duration:=120", name="sim_bridge")
+
+    def echo(topic: str) -> str:
+        out = procs.run("ros2", "echo", topic, "--once", "--wait", "5", "--timeout", "30",
+                        "--domain-id", d)
+        assert out.returncode == 0, out.stderr + procs.logs()
+        return out.stdout
+    static = echo("/tf_static")
+    assert set(re.findall(r"child_frame_id: (\S+)", static)) == {
+        "base_link", "base_scan", "imu_link", "camera_link", "camera_rgb_frame",
+        "camera_rgb_optical_frame"}, static
+    info = echo("/camera/camera_info")
+    assert "frame_id: camera_rgb_frame" in info, info
+    fx = float(re.search(r"k:\s*\n?\s*-?\s*\[?\s*([0-9.e+-]+)", info).group(1))  # type: ignore[union-attr]
+    assert abs(2 * math.atan(80 / fx) - 1.02974) < 1e-3
+    imu = echo("/imu")
+    assert "frame_id: imu_link" in imu and "z: 9.81" in imu, imu
+    assert "wheel_left_joint" in echo("/joint_states")
+    topics = procs.run("ros2", "topics", "--wait", "2", "--domain-id", d).stdout
+    assert "/camera/image_raw [sensor_msgs/msg/Image]" in topics
+    assert "/camera/depth/image_raw" not in topics, topics
+    assert procs.stop(bridge) == 0, procs.logs()

@@ -59,6 +59,9 @@ def samples() -> dict[str, object]:
         "markers": msgs.garbage_markers([_item(1, 1.0, 2.0), _item(4, -0.5, 0.25)], "map",
                                         S)[0],
         "poses": msgs.garbage_markers([_item(1, 1.0, 2.0)], "map", S)[1],
+        "imu": msgs.imu_msg(S, 0.7, -0.4, (0.1, -0.08, 9.81)),
+        "joint_states": msgs.joint_state_msg(S, ["wheel_left_joint", "wheel_right_joint"],
+                                             [1.5, -2.25]),
         "map": msgs.occupancy_msg(OccupancyGrid(np.array([[0, 100, -1], [0, 0, 100]], np.int8),
                                                 0.05, (-1.0, 0.5)), S),
     }

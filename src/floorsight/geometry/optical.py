@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from floorsight.geometry.transform import Transform
+from floorsight.geometry.transform import R_LINK_OPTICAL, Transform
 
 #: The rotation from the optical frame into the body frame of the same camera
 #: (optical z = body x, optical x = body -y, optical y = body -z).
-R_BODY_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+R_BODY_OPTICAL = R_LINK_OPTICAL
 
 #: A camera's z axis more than this far up (its cosine with the base's up axis) is a body
 #: frame: an optical camera that looks at the floor has its z axis level or down.

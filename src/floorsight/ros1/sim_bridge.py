@@ -143,14 +143,14 @@ def _main() -> None:
                               for p, c, T in prof.urdf_links()])
     cam_info = replace(sim.camera_info, frame_id=f(sim.camera_info.frame_id))
     dt = 1.0 / clock_rate
-    every_camera = max(1, round(clock_rate / camera_rate))
+    camera_rate = min(camera_rate, clock_rate)
     every_scan = max(1, round(clock_rate / 5.0))
     every_odom = max(1, round(clock_rate / 50.0))
     wheels = np.zeros(2)
     last_v = 0.0
     rospy.loginfo("sim_bridge: %s, %s camera %dx%d%s at %.0f Hz, clock at %.0f Hz%s",
                   world.name, prof.name, prof.camera.width, prof.camera.height,
-                  "" if prof.camera.has_depth else " (RGB only)", clock_rate / every_camera,
+                  "" if prof.camera.has_depth else " (RGB only)", camera_rate,
                   clock_rate, f", frames {prefix}/…" if prefix else "")
     wall0 = time.monotonic()
     n = 0
@@ -158,7 +158,10 @@ def _main() -> None:
         with lock:
             stale = sim.time_s - cmd["t"] > 0.5
             v, w = (0.0, 0.0) if stale else (cmd["v"], cmd["w"])
-            camera_step = n % every_camera == 0
+            # a frame whenever the camera's own clock ticks: 30 Hz on a 100 Hz clock is
+            # 30 frames a second (3, 3, 4 steps apart), not every 3rd step (33.3 Hz)
+            camera_step = n == 0 or int(n * camera_rate / clock_rate) != \
+                int((n - 1) * camera_rate / clock_rate)
             step = sim.step((v, w), dt, render=camera_step, scan=n % every_scan == 0)
         s = step.stamp_ns
         if publish_clock:
@@ -185,7 +188,7 @@ def _main() -> None:
                     10.0, "sim_bridge: the machine does not keep up: %.2fx real time "
                     "(camera %dx%d at %.0f Hz); lower ~size or ~camera_rate",
                     sim.time_s / max(1e-9, time.monotonic() - wall0), prof.camera.width,
-                    prof.camera.height, clock_rate / every_camera)
+                    prof.camera.height, camera_rate)
     sim.close()
 
 

@@ -37,8 +37,10 @@ MARKER_ARRAY = "visualization_msgs/msg/MarkerArray"
 POSE_ARRAY = "geometry_msgs/msg/PoseArray"
 STRING = "std_msgs/msg/String"
 OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
+IMU = "sensor_msgs/msg/Imu"
+JOINT_STATE = "sensor_msgs/msg/JointState"
 ALL_TYPES = (IMAGE, COMPRESSED, CAMERA_INFO, SCAN, ODOM, TF, CLOCK, TWIST, TWIST_STAMPED,
-             MARKER_ARRAY, POSE_ARRAY, STRING, OCCUPANCY_GRID)
+             MARKER_ARRAY, POSE_ARRAY, STRING, OCCUPANCY_GRID, IMU, JOINT_STATE)
 """Every message type the ROS 2 nodes publish or subscribe to."""
 
 
@@ -246,6 +248,36 @@ def odom_msg(stamp: int, pose: Pose2D, linear: float, angular: float,
             pose=pose_msg(pose.x, pose.y, pose.yaw), covariance=cov),
         twist=_m("geometry_msgs/msg/TwistWithCovariance")(
             twist=twist_msg(linear, angular), covariance=cov.copy()))
+
+
+def imu_msg(stamp: int, yaw: float, angular: float, accel: tuple[float, float, float],
+            frame: str = "imu_link") -> Any:
+    """A sensor_msgs/msg/Imu of a robot on a level floor (orientation from its yaw).
+
+    Args:
+        stamp: nanoseconds.
+        yaw: heading, rad.
+        angular: turn rate, rad/s.
+        accel: linear acceleration (x, y, z), m/s^2 (z: gravity's 9.81).
+        frame: the IMU's frame.
+
+    Returns:
+        The message.
+    """
+    cov = np.zeros(9, np.float64)
+    return _m(IMU)(
+        header=header(stamp, frame), orientation=_quat((0.0, 0.0, math.sin(yaw / 2),
+                                                        math.cos(yaw / 2))),
+        orientation_covariance=cov, angular_velocity=_vec(0.0, 0.0, angular),
+        angular_velocity_covariance=cov.copy(), linear_acceleration=_vec(*accel),
+        linear_acceleration_covariance=cov.copy())
+
+
+def joint_state_msg(stamp: int, names: list[str], positions: list[float]) -> Any:
+    """A sensor_msgs/msg/JointState (positions only, as Gazebo's joint state publisher)."""
+    return _m(JOINT_STATE)(
+        header=header(stamp, ""), name=names, position=np.asarray(positions, np.float64),
+        velocity=np.zeros(0, np.float64), effort=np.zeros(0, np.float64))
 
 
 def pose_of_odom(m: Any) -> Pose2D:

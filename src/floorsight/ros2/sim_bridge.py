@@ -2,11 +2,15 @@
 Jazzy TurtleBot3 topics (the only ROS 2 module that imports the simulator).
 
 Publishes ``/camera/image_raw`` (rgb8, as Gazebo), ``/camera/camera_info``,
-``/camera/depth/image_raw`` (32FC1 m) and ``/camera/depth/camera_info`` (``-p depth:=true``),
-``/camera/image_raw/compressed`` and ``/camera/depth/image_raw/compressedDepth``
-(``-p compressed:=true``), ``/scan``, ``/odom``, ``/tf``
-(map -> odom -> base_footprint), ``/tf_static`` (camera and laser mounts, transient local)
-and ``/clock`` (simulated time: run the other nodes with ``use_sim_time``); drives the
+``/camera/depth/image_raw`` (32FC1 m) and ``/camera/depth/camera_info`` (``-p depth:=``,
+by default when the profile's camera has depth), ``/camera/image_raw/compressed`` and
+``/camera/depth/image_raw/compressedDepth`` (``-p compressed:=true``), ``/scan``,
+``/odom``, ``/imu``, ``/joint_states``, ``/tf`` (map -> odom -> base_footprint),
+``/tf_static`` (the URDF's tree: base_footprint -> base_link -> camera_link ->
+camera_rgb_frame -> camera_rgb_optical_frame, base_scan, imu_link; transient local) and
+``/clock`` (simulated time: run the other nodes with ``use_sim_time``). The images are
+stamped as the profile's Gazebo camera stamps them (``-p profile:=waffle_jazzy``:
+``camera_rgb_frame``, a body frame, as Jazzy's Gazebo does). Drives the
 robot from ``/cmd_vel`` (TwistStamped; ``-p cmd_vel_stamped:=false`` for Twist). A command
 older than 0.5 s simulated time stops the robot, as the TurtleBot3 firmware does.
 
@@ -19,6 +23,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -27,7 +32,7 @@ from floorsight.robots import robot_profile
 from floorsight.ros2 import messages as msgs
 from floorsight.ros2 import tb3
 from floorsight.ros2.node import Node, Publisher
-from floorsight.sim.simulator import BASE_FRAME, LASER_FRAME, Simulator
+from floorsight.sim.simulator import BASE_FRAME, Simulator
 from floorsight.sim.world import load_world
 from floorsight.sim.world_map import occupancy_from_world
 from floorsight.vision.crop import parse_size
@@ -45,7 +50,7 @@ def run(node: Node) -> None:
     rate = float(p("rate", 15.0))
     rtf = float(p("real_time_factor", 1.0))
     duration = float(p("duration", 0.0))
-    with_depth = bool(p("depth", True))
+    with_depth = bool(p("depth", prof.camera.has_depth))
     with_compressed = bool(p("compressed", False))
     stamped = bool(p("cmd_vel_stamped", True))
     sim = Simulator(world, prof, seed=int(p("seed", 0)), garbage_seed=p("garbage_seed", None))
@@ -73,10 +78,12 @@ def run(node: Node) -> None:
     if bool(p("publish_map", True)):
         # as Nav2's map_server would (transient local); off when map_server or SLAM runs
         pub(tb3.MAP).publish(msgs.occupancy_msg(occupancy_from_world(world), s0))
-    T_base_laser = Transform(np.eye(3), np.array(prof.laser_xyz))
-    tf_static.publish(msgs.tf_msg([
-        msgs.transform_msg(s0, BASE_FRAME, sim.camera_info.frame_id, sim.T_base_camera),
-        msgs.transform_msg(s0, BASE_FRAME, LASER_FRAME, T_base_laser)]))
+    tf_static.publish(msgs.tf_msg([msgs.transform_msg(s0, parent, child, T)
+                                   for parent, child, T in prof.urdf_links()]))
+    imu, joints = pub(tb3.IMU), pub(tb3.JOINT_STATES)
+    cam_info = replace(sim.camera_info, frame_id=prof.image_frame)
+    wheels = np.zeros(2)
+    last_v = 0.0
     dt = 1.0 / rate
     log.info("ros2 sim_bridge on %s: %s, %s camera %dx%d at %.0f Hz",
                 node.transport.name, world.name, prof.name, prof.camera.width,
@@ -98,17 +105,26 @@ def run(node: Node) -> None:
                 msgs.transform_msg(s, "map", "odom", T_map_base @ T_odom_base.inverse()),
                 msgs.transform_msg(s, "odom", BASE_FRAME, T_odom_base)]))
             odom.publish(msgs.odom_msg(s, o.pose, o.linear, o.angular, BASE_FRAME))
+            v_now, w_now = sim.drive.v, sim.drive.w
+            half = prof.wheel_separation / 2
+            wheels += np.array([v_now - w_now * half, v_now + w_now * half]) * dt \
+                / prof.wheel_radius
+            imu.publish(msgs.imu_msg(s, step.truth.pose.yaw, w_now,
+                                     ((v_now - last_v) / dt, v_now * w_now, 9.81)))
+            last_v = v_now
+            joints.publish(msgs.joint_state_msg(s, ["wheel_left_joint", "wheel_right_joint"],
+                                                wheels.tolist()))
             if step.scan is not None:
                 scan.publish(msgs.scan_msg(step.scan))
             if step.frame is not None:
                 f = step.frame
-                fid = f.camera_info.frame_id
-                info.publish(msgs.camera_info_msg(f.camera_info, s))
+                fid = cam_info.frame_id
+                info.publish(msgs.camera_info_msg(cam_info, s))
                 image.publish(msgs.image_msg(f.bgr[..., ::-1], "rgb8", s, fid))
                 if compressed is not None:
                     compressed.publish(msgs.compressed_msg(f.bgr, s, fid))
                 if depth is not None and depth_info is not None and f.depth is not None:
-                    depth_info.publish(msgs.camera_info_msg(f.camera_info, s))
+                    depth_info.publish(msgs.camera_info_msg(cam_info, s))
                     depth.publish(msgs.depth_msg(f.depth, s, fid))
                     if compressed_depth is not None:
                         compressed_depth.publish(msgs.compressed_depth_msg(f.depth, s, fid))

@@ -32,6 +32,8 @@ MARKERS = "/garbage/markers"
 POSES = "/garbage/poses"
 GARBAGE_IMAGE = "/garbage/image"
 MAP = "/map"
+IMU = "/imu"
+JOINT_STATES = "/joint_states"
 
 TOPICS: dict[str, tuple[str, QoS]] = {
     IMAGE: (msgs.IMAGE, SENSOR_DATA),
@@ -50,6 +52,8 @@ TOPICS: dict[str, tuple[str, QoS]] = {
     POSES: (msgs.POSE_ARRAY, LATCHED),
     GARBAGE_IMAGE: (msgs.IMAGE, SENSOR_DATA),
     MAP: (msgs.OCCUPANCY_GRID, LATCHED),
+    IMU: (msgs.IMU, SENSOR_DATA),
+    JOINT_STATES: (msgs.JOINT_STATE, DEFAULT),
 }
 """Topic -> (type, QoS). ``/cmd_vel`` is TwistStamped on Jazzy's TurtleBot3; the nodes
 take ``-p cmd_vel_stamped:=false`` for robots that still listen to Twist."""
