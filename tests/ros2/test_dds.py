@@ -33,7 +33,7 @@ def test_plain_cyclonedds_sees_images_and_drives_the_sim_bridge(
     assert isinstance(img, idl.Image)
     assert (img.width, img.height, img.encoding, img.step) == (160, 120, "rgb8", 480)
     assert len(img.data) == 160 * 120 * 3
-    assert img.header.frame_id == "camera_rgb_optical_frame"
+    assert img.header.frame_id == "camera_rgb_frame"        # Jazzy's Gazebo camera
     first = odoms.last()
     assert isinstance(first, idl.Odometry)
     x0 = first.pose.pose.position.x

@@ -1,6 +1,9 @@
 """The ROS 2 line_follower: the core :class:`~floorsight.control.behaviours.LineFollower`
 on ``/camera/image_raw`` and ``/odom``, publishing ``/cmd_vel`` and ``~/state``.
 
+The setpoint (where the line should sit in the image) follows from the robot's camera:
+``-p profile:=`` (default ``waffle_jazzy``, Jazzy's TurtleBot3) or ``-p setpoint:=``.
+
 Example:
     floorsight ros2 line_follower --ros-args -p kp:=4 -p color:=magenta
 """
@@ -18,8 +21,8 @@ from floorsight.ros2.node import Node
 from floorsight.types import Pose2D
 
 
-def _waffle_setpoint(band: float) -> float:
-    cam = robot_profile("waffle", (424, 240)).camera
+def _setpoint(profile: str, band: float) -> float:
+    cam = robot_profile(profile, (424, 240)).camera
     return line_setpoint(cam.info(), cam.T_base_optical(), band)
 
 
@@ -33,7 +36,7 @@ def run(node: Node) -> None:
         ki=float(p("ki", base.ki)), kd=float(p("kd", base.kd)),
         linear=float(p("linear", base.linear)), band=band,
         finish_colour=str(p("finish_color", base.finish_colour)) or None,
-        setpoint=float(p("setpoint", _waffle_setpoint(band))))
+        setpoint=float(p("setpoint", _setpoint(str(p("profile", "waffle_jazzy")), band))))
     behaviour = LineFollower(cfg)
     odom: dict[str, Pose2D] = {}
 

@@ -46,7 +46,8 @@ def run(node: Node) -> None:
     p = node.param
     world = load_world(p("world", "line_following"))
     world = world.with_spawn(p("x", None), p("y", None), p("yaw", None))
-    prof = robot_profile(p("profile", "waffle"), parse_size(str(p("size", "424x240"))))
+    # Jazzy's TurtleBot3 by default (its Gazebo camera: no depth, a body frame)
+    prof = robot_profile(p("profile", "waffle_jazzy"), parse_size(str(p("size", "424x240"))))
     rate = float(p("rate", 15.0))
     rtf = float(p("real_time_factor", 1.0))
     duration = float(p("duration", 0.0))
