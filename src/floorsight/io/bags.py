@@ -578,15 +578,12 @@ def _stamp_ns(header: Any) -> int:
 
 
 def _T_of(tr: Any) -> Transform:
-    t, q = tr.transform.translation, tr.transform.rotation
-    values = [t.x, t.y, t.z, q.x, q.y, q.z, q.w]
-    if not all(math.isfinite(v) for v in values):
-        raise BagError(f"transform {tr.header.frame_id} -> {tr.child_frame_id} holds NaN or "
-                       "infinity")
-    if abs(math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2) - 1.0) > 0.1:
-        raise BagError(f"transform {tr.header.frame_id} -> {tr.child_frame_id}: rotation "
-                       "is not a unit quaternion")
-    return msgconv.transform_from_msg(tr)
+    """A recorded transform, checked as live ones are (:func:`msgconv.transform_from_msg`)."""
+    try:
+        return msgconv.transform_from_msg(tr)
+    except InvalidParameterError as err:
+        raise BagError(f"transform {tr.header.frame_id} -> {tr.child_frame_id}: "
+                       f"{str(err).split(': ', 1)[-1]}") from err
 
 
 def _tf_item(tr: Any, static: bool) -> tuple[int, str, str, Transform, bool]:

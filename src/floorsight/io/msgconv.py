@@ -323,14 +323,19 @@ def transform_from_msg(msg: Any) -> Transform:
         [1.0, 2.0, 0.0]
 
     Raises:
-        InvalidParameterError: a non-finite translation or a zero quaternion.
+        InvalidParameterError: a non-finite value, or a rotation that is not a unit
+            quaternion (its squared norm off 1 by more than 0.01: tf2 ignores such a
+            transform too), live and in bags alike.
     """
     tr = getattr(msg, "transform", msg)
     t, q = tr.translation, tr.rotation
     xyz = (float(t.x), float(t.y), float(t.z))
     quat = (float(q.x), float(q.y), float(q.z), float(q.w))
-    if not all(math.isfinite(v) for v in (*xyz, *quat)) or sum(v * v for v in quat) < 1e-12:
-        raise InvalidParameterError(f"transform {xyz} {quat}: not finite or a zero rotation")
+    if not all(math.isfinite(v) for v in (*xyz, *quat)):
+        raise InvalidParameterError(f"transform {xyz} {quat}: holds NaN or infinity")
+    if abs(sum(v * v for v in quat) - 1.0) > 0.01:
+        raise InvalidParameterError(f"transform {xyz} {quat}: rotation is not a unit "
+                                    "quaternion")
     return Transform.from_quaternion(xyz, quat)
 
 
