@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -115,6 +116,38 @@ def _fsync_folder(folder: Path) -> None:
         pass
     finally:
         os.close(fd)
+
+
+def check_not_an_input(output: str | Path, inputs: Sequence[str | Path], what: str) -> None:
+    """Refuse an output that would overwrite an input (the same file, or a symlink to
+    one) or that is a symlink at all (writing through it would change another file).
+
+    Args:
+        output: the output file.
+        inputs: the files (or bag folders) the command reads.
+        what: the option, for the message (``--mcap``).
+
+    Raises:
+        OutputError: the output is an input, lies inside an input folder, or is a symlink.
+
+    Example:
+        >>> import tempfile, os
+        >>> d = tempfile.mkdtemp(); bag = os.path.join(d, "a.mcap"); open(bag, "w").close()
+        >>> check_not_an_input(bag, [bag], "--mcap")
+        Traceback (most recent call last):
+        ...
+        floorsight.errors.OutputError: --mcap ...a.mcap: that is an input of this command; ...
+    """
+    out = Path(output)
+    if out.is_symlink():
+        raise OutputError(f"{what} {out}: a symbolic link; give the file itself (writing "
+                          "through a link would change another file)")
+    target = out.resolve()
+    for given in inputs:
+        src = Path(given).resolve()
+        if target == src or src in target.parents:
+            raise OutputError(f"{what} {out}: that is an input of this command; nothing is "
+                              "overwritten")
 
 
 def write_bytes_atomic(path: str | Path, data: bytes, mode: int | None = None) -> None:

@@ -197,3 +197,33 @@ def test_killed_sim_record_yields_its_frames(tmp_path, fmt):
     # 5 frames of 212x120 colour + depth.
     assert frames >= (size >> 20) * 2, (frames, size)
     assert list(Path(tempfile.gettempdir()).glob(".killed.recovered.*")) == []
+
+
+@pytest.mark.parametrize("fmt", ["ros1", "mcap"])
+def test_an_output_onto_an_input_is_refused_and_the_input_kept(recorded, tmp_path, capsys,
+                                                                fmt):
+    """Issue finding 1: ``process BAG --mcap BAG`` truncated the input to 199 bytes; a
+    symlinked ``--mcap`` wrote onto its target. Now: one line, exit 2, nothing changed."""
+    import hashlib
+    import shutil
+
+    src = recorded / FORMATS[fmt]
+    bag = tmp_path / src.name
+    (shutil.copytree if src.is_dir() else shutil.copy)(src, bag)
+    files = sorted(p for p in ([bag] if bag.is_file() else bag.rglob("*")) if p.is_file())
+    before = {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in files}
+    target = files[-1]
+    line = one_line_error(run(capsys, "process", str(bag), "--out", str(tmp_path / "o"),
+                              "--mcap", str(target)))
+    assert "input of this command" in line
+    other = tmp_path / "precious.txt"
+    other.write_text("keep me")
+    link = tmp_path / "view.mcap"
+    link.symlink_to(other)
+    line = one_line_error(run(capsys, "process", str(bag), "--out", str(tmp_path / "o"),
+                              "--mcap", str(link)))
+    assert "symbolic link" in line
+    if bag.is_dir():      # a ROS 2 bag folder as --out: its files would be mixed with ours
+        line = one_line_error(run(capsys, "process", str(bag), "--out", str(bag)))
+    assert other.read_text() == "keep me"
+    assert {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in files} == before

@@ -47,12 +47,13 @@ def process(
     import numpy as np
     from rich.progress import Progress
 
+    from floorsight.atomic import check_not_an_input
     from floorsight.geometry.frames import FrameNames
     from floorsight.io.bag_source import BagSource, bag_info
     from floorsight.io.maps import load_map_server
     from floorsight.io.params import pipeline_params
     from floorsight.runs.garbage import build_pipelines, run_garbage
-    from floorsight.runs.results import write_results
+    from floorsight.runs.results import FILES, write_results
     from floorsight.runs.views import GarbageViews, open_sink, server_url
 
     if model is not None and pipeline != "learned":
@@ -76,6 +77,11 @@ def process(
                                 if o["category"] == "garbage"], float).reshape(-1, 2)
         except (OSError, ValueError, KeyError, TypeError) as err:
             raise ConfigError(f"{truth}: not a ground-truth file ({err})") from err
+    inputs = [*bags, *(p for p in (truth, map_yaml, params, model) if p is not None)]
+    if mcap is not None:
+        check_not_an_input(mcap, inputs, "--mcap")
+    for name in FILES:
+        check_not_an_input(out / name, inputs, "--out")
     folder = out_dir(out)
     names = FrameNames(map=map_frame, base=base_frame, camera=camera_frame)
     sink = open_sink(mcap, foxglove, base_frame, map_frame=map_frame)
@@ -101,6 +107,9 @@ def process(
                               on_frame=lambda n, _f: progress.update(task, completed=n),
                               on_result=views.on_result)
             facts = bag_info(source)
+            # the pipeline's skips and the bag's (frames without a pose) side by side
+            facts["skipped_frames"] = {**{n: dict(g.skipped) for n, g in gps.items()},
+                                       "bag": facts["skipped_frames"]}
         views.finish(run.main.map.items())
     finally:
         if sink is not None:
@@ -114,7 +123,7 @@ def process(
     topics = facts["topics"]
     console.print(f"topics: colour {topics['rgb']}, depth {topics['depth']}, "
                   f"info {topics['info']}")
-    skipped = sum(gp.skipped.values()) + sum(facts["skipped_frames"].values())
+    skipped = sum(gp.skipped.values()) + sum(facts["skipped_frames"]["bag"].values())
     console.print(f"{facts['frames_read']} frames, {skipped} skipped; "
                   f"{len(gp.map.items())} items confirmed")
     m = metrics[pipeline]

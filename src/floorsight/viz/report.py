@@ -32,6 +32,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from floorsight.atomic import write_text_atomic
 from floorsight.mapping.occupancy import OccupancyGrid
 
 
@@ -264,5 +265,5 @@ def write_report(out: Path, title: str, metrics: Mapping[str, Any],
             f"<style>{CSS}</style></head>"
             "<body><main>" + "\n".join(parts) + "</main></body></html>\n")
     path = out / "report.html"
-    path.write_text(page, encoding="utf-8")
+    write_text_atomic(path, page)        # a full disk or a symlink never spoils the last one
     return path
