@@ -172,6 +172,13 @@ class TransformTree:
             static: bool = False) -> None:
         """One transform as ``/tf`` (stamped) or ``/tf_static`` (``static``) gives it.
 
+        Args:
+            parent: the parent frame.
+            child: the child frame.
+            stamp_ns: the stamp (ignored for a static link).
+            T_parent_child: maps points in ``child`` into ``parent``.
+            static: valid at every stamp.
+
         Raises:
             TransformLookupError: see :meth:`add` and :meth:`set_static`.
         """

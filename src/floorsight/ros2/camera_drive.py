@@ -26,8 +26,16 @@ HFOV = 1.3439  # TurtleBot3 Waffle camera (Gazebo)
 
 
 def frame_of(msg: Any, hfov: float = HFOV, camera: CameraInfo | None = None) -> Frame:
-    """A core Frame of an Image or CompressedImage: the camera's model from its camera_info
-    when it matches the image's size, else an ideal camera of ``hfov``."""
+    """A core Frame of an Image or CompressedImage.
+
+    Args:
+        msg: the image message.
+        hfov: the ideal camera's horizontal field of view, when no model fits.
+        camera: the camera's model from its camera_info (used when its size matches).
+
+    Returns:
+        The frame, with the camera's model or an ideal camera of ``hfov``.
+    """
     bgr = msgs.bgr_of(msg)
     h, w = bgr.shape[:2]
     fid = str(msg.header.frame_id)

@@ -274,7 +274,16 @@ def imu_msg(stamp: int, yaw: float, angular: float, accel: tuple[float, float, f
 
 
 def joint_state_msg(stamp: int, names: list[str], positions: list[float]) -> Any:
-    """A sensor_msgs/msg/JointState (positions only, as Gazebo's joint state publisher)."""
+    """A sensor_msgs/msg/JointState (positions only, as Gazebo's joint state publisher).
+
+    Args:
+        stamp: nanoseconds.
+        names: the joints.
+        positions: their angles, rad.
+
+    Returns:
+        The message.
+    """
     return _m(JOINT_STATE)(
         header=header(stamp, ""), name=names, position=np.asarray(positions, np.float64),
         velocity=np.zeros(0, np.float64), effort=np.zeros(0, np.float64))

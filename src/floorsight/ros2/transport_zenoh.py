@@ -102,7 +102,16 @@ def attachment(seq: int, stamp_ns: int, gid: bytes) -> bytes:
 
 def labelled_attachment(seq: int, stamp_ns: int, gid: bytes) -> bytes:
     """The labelled layout floorsight wrote before (each value after its name as a
-    zenoh-ext string); :func:`parse_attachment` still reads it."""
+    zenoh-ext string); :func:`parse_attachment` still reads it.
+
+    Args:
+        seq: the sequence number.
+        stamp_ns: the source timestamp.
+        gid: the 16-byte GID.
+
+    Returns:
+        The bytes.
+    """
     return (_zstr("sequence_number") + struct.pack("<q", seq)
             + _zstr("source_timestamp") + struct.pack("<q", stamp_ns)
             + _zstr("source_gid") + _leb128(len(gid)) + gid)
