@@ -302,8 +302,16 @@ class LiveDetector:
 
     def add_tf_message(self, msg: Any, static: bool, stamp_ns: Callable[[Any], int]
                        ) -> list[LiveOutput]:
-        """A ``tf2_msgs/TFMessage`` (``stamp_ns`` reads a header stamp in nanoseconds);
-        a malformed transform is counted, the others are used."""
+        """A ``tf2_msgs/TFMessage``; a malformed transform is counted, the others used.
+
+        Args:
+            msg: the message (``transforms``: TransformStamped).
+            static: from ``/tf_static``.
+            stamp_ns: reads a header stamp in nanoseconds (ROS 1 and ROS 2 differ).
+
+        Returns:
+            The frames completed now, with their results.
+        """
         out: list[LiveOutput] = []
         for t in msg.transforms:
             try:
