@@ -227,3 +227,34 @@ def test_an_output_onto_an_input_is_refused_and_the_input_kept(recorded, tmp_pat
         line = one_line_error(run(capsys, "process", str(bag), "--out", str(bag)))
     assert other.read_text() == "keep me"
     assert {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in files} == before
+
+
+def test_a_tf_link_sent_once_does_not_hold_every_frame_to_the_end(tmp_path):
+    """Issue finding 6: one extra /tf link, sent once, made every later frame wait in memory
+    to the end of the bag. Now a frame waits at most 2 s of /tf behind."""
+    import numpy as np
+
+    from floorsight.geometry.transform import Transform
+    from floorsight.io.bags import SimBagWriter
+    from floorsight.robots import robot_profile
+    from floorsight.sim.simulator import Simulator
+
+    bag = tmp_path / "blink.bag"
+    rate = 10
+    with Simulator("supermarket_aisle", robot_profile("d435_floor", (64, 48)), seed=0) as sim, \
+            SimBagWriter(bag, "ros1", sim.camera_info, sim.T_base_camera,
+                         sim.robot.laser_xyz) as w:
+        s0 = sim.stamp_ns
+        blink = w._transform(s0, "base_footprint", "blinker", Transform(np.eye(3),
+                                                                           np.ones(3)))
+        w._write("/tf", "tf2_msgs/msg/TFMessage", s0,
+                 w._T("tf2_msgs/msg/TFMessage")(transforms=[blink]))
+        for _ in range(8 * rate):
+            step = sim.step((0.2, 0.0), 1 / rate)
+            w.write_step(step.frame, step.odom, None, step.truth.pose)
+    lags = []
+    with BagSource([bag]) as source:
+        for n, _posed in enumerate(source, 1):
+            lags.append(source.frames_read - n)
+    assert len(lags) >= 8 * rate - 2
+    assert max(lags) <= 3 * rate, max(lags)       # not all 80 frames held to the end

@@ -109,3 +109,68 @@ def test_results_are_written_every_write_every_seconds(tmp_path):
     now[0] = 11.0
     feed(det, 3, start_s=10.0)
     assert (tmp_path / "out" / "garbage.json").exists()
+
+
+def test_tf_that_stops_is_counted_and_said_at_30_hz(caplog):
+    det = LiveDetector(LiveParams(use_depth="false"))
+    det.add_transform("base_footprint", "cam", 0, MOUNT, static=True)
+    feed(det, 10, every_ms=33)
+    cam = CameraInfo.from_fov(160, 120, 1.2, "cam")
+    with caplog.at_level(logging.WARNING, "floorsight"):
+        for k in range(300):                       # images go on, /tf has stopped
+            s = 10**9 + k * 33 * MS
+            det.add_camera_info(s, cam)
+            det.add_image(s, "cam", lambda: np.full((120, 160, 3), 60, np.uint8))
+    skipped = det.diagnostics()["skipped_frames"]
+    assert skipped.get("no_pose", 0) >= 250, skipped
+    assert "no transform from base_footprint" in caplog.text
+
+
+def test_time_going_back_starts_again():
+    det = LiveDetector(LiveParams(use_depth="false"))
+    det.add_transform("base_footprint", "cam", 0, MOUNT, static=True)
+    assert feed(det, 30, start_s=100.0) >= 28
+    assert feed(det, 30, start_s=0.0) >= 28            # a bag played again from its start
+
+
+def test_the_map_frame_is_chosen_once():
+    det = LiveDetector(LiveParams(use_depth="false"))
+    det.add_transform("base_footprint", "cam", 0, MOUNT, static=True)
+    cam = CameraInfo.from_fov(160, 120, 1.2, "cam")
+    for k in range(60):
+        s = (k + 1) * 100 * MS
+        det.add_camera_info(s, cam)
+        det.add_image(s, "cam", lambda: np.full((120, 160, 3), 60, np.uint8))
+        det.add_transform("odom", "base_footprint", s + 5 * MS, Transform.identity())
+        if k == 40:                                  # a localiser starts late
+            det.add_transform("map", "odom", s, Transform.identity(), static=True)
+    assert det.map_frame == "odom" and det.run.frames >= 55
+
+
+def test_keep_frames_into_a_bad_folder_warns_and_maps_on(tmp_path, caplog):
+    out = tmp_path / "out"
+    det = LiveDetector(LiveParams(use_depth="false", out=str(out), keep_frames=True))
+    (out / "posed").write_text("a file where the folder would be")
+    det.add_transform("base_footprint", "cam", 0, MOUNT, static=True)
+    with caplog.at_level(logging.WARNING, "floorsight"):
+        assert feed(det, 20) >= 18
+    assert "could not keep the frame" in caplog.text
+
+
+def test_steep_mounts_are_read_in_the_right_convention():
+    from floorsight.geometry.optical import optical_mount
+
+    for deg in (-80, -45, -31, 0, 35, 65, 89):
+        optical = mount_from_height_pitch(0.3, np.radians(deg))
+        body = optical @ Transform(R_BODY_OPTICAL, np.zeros(3)).inverse()
+        assert not optical_mount(optical)[1], deg
+        T, converted = optical_mount(body)
+        assert converted, deg
+        np.testing.assert_allclose(T.matrix(), optical.matrix(), atol=1e-12)
+
+
+def test_numbers_and_frames_are_checked():
+    with pytest.raises(ConfigError, match="slop = True: expected a number"):
+        live_params({"slop": True})
+    with pytest.raises(ConfigError, match="map_frame is empty"):
+        live_params({"map_frame": ""})

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
 import typer
 
+from floorsight.atomic import write_bytes_atomic
 from floorsight.cli.common import MAX_PIXELS_OPTION, console, out_dir, resize_option, save_steps
 from floorsight.errors import InvalidParameterError
 from floorsight.io.images import read_image
@@ -55,7 +57,9 @@ def edges(
         for axis in ("x", "y"):
             d = ed.sobel_signed(img, axis)
             steps[f"sobel_{axis}_signed"] = ed.signed_to_u8(d)
-            np.save(folder / f"sobel_{axis}.npy", d)
+            buf = io.BytesIO()
+            np.save(buf, d)
+            write_bytes_atomic(folder / f"sobel_{axis}.npy", buf.getvalue())
             console.print(f"wrote {folder / f'sobel_{axis}.npy'} (float64, min "
                           f"{d.min():.0f}, max {d.max():.0f})")
     for p in save_steps(folder, steps):

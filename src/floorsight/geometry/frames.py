@@ -36,6 +36,8 @@ class TransformBuffer:
             reach (the nearest sample is used there).
         max_gap_ns: two samples further apart than this are not interpolated across.
         max_samples: the oldest samples are dropped beyond this many.
+        max_age_ns: samples older than this behind the newest are dropped (None: kept;
+            a live tree keeps 30 s, as tf2's buffer does).
 
     Example:
         >>> buf = TransformBuffer()
@@ -48,6 +50,7 @@ class TransformBuffer:
     tolerance_ns: int = 20_000_000
     max_gap_ns: int = 1_000_000_000
     max_samples: int = 100_000
+    max_age_ns: int | None = None
     _stamps: list[int] = field(default_factory=list)
     _samples: list[Transform] = field(default_factory=list)
 
@@ -58,6 +61,9 @@ class TransformBuffer:
         self._samples.insert(i, T)
         if len(self._stamps) > self.max_samples:
             del self._stamps[0], self._samples[0]
+        if self.max_age_ns is not None and self._stamps[-1] - self._stamps[0] > self.max_age_ns:
+            cut = bisect.bisect_left(self._stamps, self._stamps[-1] - self.max_age_ns)
+            del self._stamps[:cut], self._samples[:cut]
 
     def __len__(self) -> int:
         return len(self._stamps)
@@ -130,9 +136,11 @@ class TransformTree:
         [2.1, 0.0, 0.4]
     """
 
-    def __init__(self, tolerance_ns: int = 20_000_000, max_gap_ns: int = 1_000_000_000) -> None:
+    def __init__(self, tolerance_ns: int = 20_000_000, max_gap_ns: int = 1_000_000_000,
+                 max_age_ns: int | None = None) -> None:
         self.tolerance_ns = tolerance_ns
         self.max_gap_ns = max_gap_ns
+        self.max_age_ns = max_age_ns
         self._parent: dict[str, str] = {}
         self._static: dict[str, Transform] = {}
         self._dynamic: dict[str, TransformBuffer] = {}
@@ -165,7 +173,8 @@ class TransformTree:
         self._static.pop(child, None)
         buf = self._dynamic.get(child)
         if buf is None:
-            buf = self._dynamic[child] = TransformBuffer(self.tolerance_ns, self.max_gap_ns)
+            buf = self._dynamic[child] = TransformBuffer(self.tolerance_ns, self.max_gap_ns,
+                                                         max_age_ns=self.max_age_ns)
         buf.add(stamp_ns, T_parent_child)
 
     def put(self, parent: str, child: str, stamp_ns: int, T_parent_child: Transform,
@@ -233,6 +242,41 @@ class TransformTree:
         """The newest stamp every moving link is known up to (-1 with none); frames up to
         it can be looked up without waiting (what a tf2 MessageFilter waits for)."""
         return min((b.newest_ns for b in self._dynamic.values()), default=-1)
+
+    def covered_until(self, *frames: str) -> int:
+        """The newest stamp up to which every moving link between ``frames`` and their
+        root is known (a huge number when none moves; -1 when a frame is unknown): a
+        lookup at a later stamp would extrapolate.
+
+        Example:
+            >>> tree = TransformTree()
+            >>> tree.add_pose("map", "base", 5, Pose2D(0.0, 0.0, 0.0))
+            >>> tree.set_static("base", "cam", Transform.identity())
+            >>> tree.covered_until("map", "cam")
+            5
+        """
+        newest = 2**62
+        for f in frames:
+            if not self.has(f):
+                return -1
+            while f in self._parent:
+                buf = self._dynamic.get(f)
+                if buf is not None:
+                    newest = min(newest, buf.newest_ns)
+                f = self._parent[f]
+        return newest
+
+    def clear_moving(self) -> None:
+        """Forget every moving link's samples (time went back: a bag replayed again);
+        static links stay, as ``/tf_static`` is not sent again."""
+        for buf in self._dynamic.values():
+            buf._stamps.clear()
+            buf._samples.clear()
+
+    @property
+    def latest_ns(self) -> int:
+        """The newest stamp of any moving link (-1 with none): how far ``/tf`` has got."""
+        return max((b.newest_ns for b in self._dynamic.values()), default=-1)
 
     def _to_root(self, frame: str, stamp_ns: int) -> tuple[list[str], Transform]:
         chain, T = [frame], Transform.identity()

@@ -27,21 +27,25 @@ from floorsight.geometry.transform import R_LINK_OPTICAL, Transform
 #: (optical z = body x, optical x = body -y, optical y = body -z).
 R_BODY_OPTICAL = R_LINK_OPTICAL
 
-#: A camera's z axis more than this far up (its cosine with the base's up axis) is a body
-#: frame: an optical camera that looks at the floor has its z axis level or down.
-BODY_Z_UP = 0.5
-
-
 def is_body_frame(T_base_cam: Transform) -> bool:
-    """Whether the mount ``T_base_cam`` is a body-convention frame (z up), not optical.
+    """Whether the mount ``T_base_cam`` is a body-convention frame, not optical.
+
+    A robot's camera has no roll: its image's x axis is level. Read as optical, that axis
+    is the frame's x; read as a body frame, it is the frame's y. The reading whose image x
+    axis is the level one wins (any pitch, up or down). When both are level (the frame's
+    z axis is vertical), the one whose image "down" points at the floor wins.
 
     Args:
         T_base_cam: the camera frame in the robot's base frame (z up, REP 103).
 
     Returns:
-        True when the frame's z axis points up (cosine with the base's z over 0.5).
+        True for a body frame (x forward, y left, z up).
     """
-    return bool(T_base_cam.R[2, 2] > BODY_Z_UP)
+    R = T_base_cam.R
+    x_tilt, y_tilt = abs(R[2, 0]), abs(R[2, 1])
+    if abs(x_tilt - y_tilt) > 0.1:
+        return bool(x_tilt > y_tilt)
+    return bool(R[2, 1] + R[2, 2] > 0)
 
 
 def optical_mount(T_base_cam: Transform) -> tuple[Transform, bool]:

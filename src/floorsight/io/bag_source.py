@@ -35,6 +35,9 @@ from floorsight.types import Frame
 
 log = logging.getLogger(__name__)
 
+#: A frame waits for its pose at most this far behind the newest ``/tf`` stamp.
+WAIT_NS = 2 * 10**9
+
 
 class BagSource:
     """Posed frames from one or more bags (ROS 1 ``.bag``, ROS 2 folders, ``.db3``, ``.mcap``).
@@ -101,7 +104,10 @@ class BagSource:
                     self._bad("/tf", str(err))
                     continue
                 if not static:
-                    newest = self.tree.newest_ns
+                    # ready: every moving link is known past the frame; or /tf has gone
+                    # WAIT_NS past it (a link sent once, then never again, must not hold
+                    # every later frame in memory to the end of the bag)
+                    newest = max(self.tree.newest_ns, self.tree.latest_ns - WAIT_NS)
                     ready = [f for f in waiting if f.stamp_ns <= newest]
                     waiting = [f for f in waiting if f.stamp_ns > newest]
                     yield from self._posed(ready)

@@ -163,6 +163,8 @@ def live_params(values: Mapping[str, Any], source: str = "") -> tuple[LiveParams
             given[name] = parse_flag(value, name)
         elif isinstance(default, float):
             try:
+                if isinstance(value, bool):
+                    raise TypeError
                 given[name] = float(value)
             except (TypeError, ValueError):
                 raise ConfigError(f"{where}{name} = {value!r}: expected a number") from None
@@ -174,6 +176,9 @@ def live_params(values: Mapping[str, Any], source: str = "") -> tuple[LiveParams
         if name in CHOICES:
             given[name] = str(given[name]).lower()
     p = LiveParams(**given)
+    for name in ("map_frame", "base_frame"):
+        if not getattr(p, name).strip():
+            raise ConfigError(f"{where}{name} is empty: give a frame name")
     if not 0.0 <= p.slop <= 1.0:
         raise ConfigError(f"{where}slop = {p.slop}: allowed 0-1 s")
     if not p.write_every > 0:
@@ -229,7 +234,8 @@ class LiveDetector:
         self.pipeline = GarbagePipeline(params.pipeline, garbage, map_frame=params.map_frame,
                                         check_mount=params.check_mount)
         self.run = GarbageRun({self.pipeline.name: self.pipeline})
-        self.tree = TransformTree()
+        self.tree = TransformTree(max_age_ns=30 * 10**9)    # tf2's 30 s buffer
+        self.map_frame: str | None = None
         self.streams = _Streams()
         self.done: set[int] = set()
         self.counts: Counter[str] = Counter()        # messages in, by kind
@@ -259,6 +265,8 @@ class LiveDetector:
             The frames completed now, with their results.
         """
         self.counts["images"] += 1
+        if self.streams.rgb and stamp_ns < max(self.streams.rgb) - 10**9:
+            self._restart(stamp_ns)
         self._keep(self.streams.rgb, stamp_ns, _Pending(decode, frame_id))
         if self.first_rgb is None or stamp_ns < self.first_rgb:
             self.first_rgb = stamp_ns       # the first image (again, if time went back)
@@ -392,7 +400,26 @@ class LiveDetector:
     def _keep(self, store: dict[int, Any], stamp_ns: int, value: Any) -> None:
         store[stamp_ns] = value
         while len(store) > KEEP:
-            store.pop(min(store))
+            gone = min(store)
+            store.pop(gone)
+            if store is self.streams.rgb and gone not in self.done:
+                self.skipped["not_matched"] += 1   # no camera_info (or depth) within slop
+
+    def _restart(self, stamp_ns: int) -> None:
+        """Time went back (a bag played again, a simulator restarted): start again, as tf2
+        does, keeping the static links."""
+        log.warning("time went back (an image at %.3f s after one at %.3f s): starting "
+                    "again", stamp_ns / 1e9, max(self.streams.rgb) / 1e9)
+        self.streams = _Streams()
+        self.done.clear()
+        self.tree.clear_moving()
+        self.first_rgb = None
+
+    def _expired(self, stamp: int) -> bool:
+        """Whether the frame at ``stamp`` has waited long enough: 2 s of image stamps, or it
+        is the oldest image of a full buffer (the next image would push it out)."""
+        rgb = self.streams.rgb
+        return max(rgb) - stamp >= WAIT_NS or (len(rgb) >= KEEP and stamp == min(rgb))
 
     def _without_depth(self, stamp: int) -> bool:
         """Whether the frame at ``stamp`` goes without depth: forced, or (auto) no depth
@@ -404,7 +431,8 @@ class LiveDetector:
             return False                 # depth is coming: wait for this frame's
         if not self.rgb_only:
             assert self.first_rgb is not None
-            if max(self.streams.rgb) - self.first_rgb < 10**9:
+            if max(self.streams.rgb) - self.first_rgb < 10**9 and \
+                    len(self.streams.rgb) < KEEP:
                 return False             # depth may still be on its way
             self.rgb_only = True
             log.info("no depth: placing items on the floor plane from the camera mount "
@@ -434,27 +462,34 @@ class LiveDetector:
               ) -> tuple[str, PosedFrame | None]:
         camera = self.camera_frame(rgb.frame_id)
         p = self.params
+        assert self.first_rgb is not None
+        early = max(self.streams.rgb) - self.first_rgb < WAIT_NS and not self._expired(stamp)
         if not self.tree.has(camera):
-            assert self.first_rgb is not None
-            if max(self.streams.rgb) - self.first_rgb < WAIT_NS:
+            if early:
                 return "wait", None      # /tf_static may come a little after the images
             self.skipped["no_camera_frame"] += 1
             self.warn("camera_frame", f"the images' frame {camera!r} is not in TF (TF has: "
                       f"{', '.join(sorted(self.tree.frames))}): nothing can be mapped; set "
                       "the camera_frame parameter to the camera's frame in TF")
             return "skip", None
-        map_frame = p.map_frame if self.tree.has(p.map_frame) or not self.tree.has("odom") \
-            else "odom"
-        if map_frame != p.map_frame and "odom_fallback" not in self._warned:
-            self.warn("odom_fallback", f"TF has no frame {p.map_frame!r}: mapping in "
-                      f"{map_frame!r}")
+        if self.map_frame is None:       # decided once: one map is in one frame
+            if self.tree.has(p.map_frame):
+                self.map_frame = p.map_frame
+            elif early:
+                return "wait", None      # a localiser may publish map -> odom soon
+            elif self.tree.has("odom"):
+                self.map_frame = "odom"
+                log.warning("TF has no frame %r: mapping in 'odom' for this run",
+                            p.map_frame)
+            else:
+                self.map_frame = p.map_frame
+        map_frame = self.map_frame
+        if stamp > self.tree.covered_until(map_frame, camera) and not self._expired(stamp):
+            return "wait", None          # the pose is interpolated, never extrapolated
         try:
             T_map_base = self.tree.lookup(map_frame, p.base_frame, stamp)
             T_base_cam = self.mount(camera, stamp)
         except TransformLookupError as err:
-            newest_image = max(self.streams.rgb)
-            if stamp > self.tree.newest_ns and newest_image - stamp < WAIT_NS:
-                return "wait", None
             self.skipped["no_pose"] += 1
             self.warn("tf", f"no transform from {p.base_frame} to {map_frame} or {camera} "
                       f"at the image stamp: {err}")
@@ -477,7 +512,10 @@ class LiveDetector:
             self.bad_message("pipeline", err)
             return None
         if self.params.keep_frames and self.out is not None:
-            save_frame(self.out / "posed" / f"frame_{run.frames:05d}.npz", posed)
+            try:
+                save_frame(self.out / "posed" / f"frame_{run.frames:05d}.npz", posed)
+            except (OSError, FloorsightError) as err:
+                self.warn("keep_frames", f"could not keep the frame: {err}")
         p = posed.T_map_base.to_pose2d()
         run.trajectory.append((posed.stamp_ns, p.x, p.y, p.yaw))
         run.note_views(posed.frame, result)
