@@ -57,7 +57,7 @@ def samples() -> dict[str, object]:
         "twist_stamped": msgs.twist_stamped_msg(0.2, -0.5, S),
         "string": msgs.string_msg("follow faced=blue,green"),
         "markers": msgs.garbage_markers([_item(1, 1.0, 2.0), _item(4, -0.5, 0.25)], "map",
-                                        S)[0],
+                                        S, {1, 9})[0],      # 9 merged away: a DELETE
         "poses": msgs.garbage_markers([_item(1, 1.0, 2.0)], "map", S)[1],
         "imu": msgs.imu_msg(S, 0.7, -0.4, (0.1, -0.08, 9.81)),
         "joint_states": msgs.joint_state_msg(S, ["wheel_left_joint", "wheel_right_joint"],

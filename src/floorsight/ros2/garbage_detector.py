@@ -56,6 +56,7 @@ class _Adapter:
         self.poses = tb3.publisher(node, tb3.POSES)
         self.image = tb3.publisher(node, tb3.GARBAGE_IMAGE)
         self.state = node.create_publisher("~/state", msgs.STRING)
+        self.shown: set[int] = set()
         rgb_topic, rgb_type = tb3.camera_topic(tb3.IMAGE, params.transport)
         depth_topic, depth_type = tb3.camera_topic(
             tb3.DEPTH, "compressedDepth" if params.transport == "compressed" else "raw")
@@ -81,15 +82,19 @@ class _Adapter:
     def on_tf(self, msg: Any, static: bool) -> None:
         self.publish(self.core.add_tf_message(msg, static, msgs.stamp_ns))
 
+    def publish_state(self) -> None:
+        self.state.publish(msgs.string_msg(json.dumps(self.core.diagnostics(), sort_keys=True)))
+
     def publish(self, outputs: list[LiveOutput]) -> None:
         for out in outputs:
             stamp = out.frame.stamp_ns
-            self.state.publish(msgs.string_msg(json.dumps(self.core.diagnostics(),
-                                                          sort_keys=True)))
+            self.publish_state()
             if out.result is None:
                 continue
-            markers, poses = msgs.garbage_markers(self.core.pipeline.map.items(),
-                                                  self.core.pipeline.map.frame_id, stamp)
+            items = self.core.pipeline.map.items()
+            markers, poses = msgs.garbage_markers(items, self.core.pipeline.map.frame_id,
+                                                  stamp, self.shown)
+            self.shown = {int(it.id) for it in items}
             self.markers.publish(markers)
             self.poses.publish(poses)
             img = draw_scored(out.frame.bgr, out.result.detections)
@@ -100,6 +105,9 @@ def run(node: Node) -> None:
     """Detect and map garbage until shutdown; with ``out``, write the results at the end."""
     adapter = _Adapter(node)
     try:
-        node.spin()
+        while node.ok:                   # ~/state every 2 s too, and why nothing maps
+            node.spin(timeout=2.0)
+            adapter.core.check_inputs(tb3.IMAGE, tb3.CAMERA_INFO)
+            adapter.publish_state()
     finally:
         adapter.core.write()

@@ -342,13 +342,15 @@ def occupancy_msg(grid: OccupancyGrid, stamp: int) -> Any:
                               data=np.asarray(f["data"], np.int8))
 
 
-def garbage_markers(items: list[Any], frame: str, stamp: int) -> tuple[Any, Any]:
+def garbage_markers(items: list[Any], frame: str, stamp: int,
+                    shown: set[int] | None = None) -> tuple[Any, Any]:
     """The garbage map as the ROS 1 node publishes it.
 
     Args:
         items: the map's confirmed items (``id``, ``x``, ``y``, ``kind``).
         frame: the map frame.
         stamp: nanoseconds.
+        shown: the ids published last time: those merged away get a DELETE (no ghost).
 
     Returns:
         A visualization_msgs/msg/MarkerArray (one cylinder per item, stable ids) and a
@@ -366,6 +368,14 @@ def garbage_markers(items: list[Any], frame: str, stamp: int) -> tuple[Any, Any]
         texture_resource="", texture=tex, uv_coordinates=[], text=str(it.kind),
         mesh_resource="", mesh_file=mesh, mesh_use_embedded_materials=False)
         for it in items]
+    ids = {int(it.id) for it in items}
+    markers += [Marker(
+        header=header(stamp, frame), ns="garbage", id=gone, type=Marker.CYLINDER,
+        action=Marker.DELETE, pose=pose_msg(0.0, 0.0), scale=_vec(0.12, 0.12, 0.04),
+        color=colour, lifetime=none, frame_locked=False, points=[], colors=[],
+        texture_resource="", texture=tex, uv_coordinates=[], text="",
+        mesh_resource="", mesh_file=mesh, mesh_use_embedded_materials=False)
+        for gone in sorted((shown or set()) - ids)]
     poses = _m(POSE_ARRAY)(header=header(stamp, frame),
                            poses=[pose_msg(it.x, it.y) for it in items])
     return _m(MARKER_ARRAY)(markers=markers), poses
