@@ -239,7 +239,7 @@ class Augmenter:
             hsv[..., 0] = (hsv[..., 0] + rng.uniform(-8, 8)) % 180
             hsv[..., 1] *= rng.uniform(0.5, 1.4)
             out = cv2.cvtColor(np.clip(hsv, 0, 255).astype(np.uint8), cv2.COLOR_HSV2BGR)
-        if rng.random() < 0.2:
+        if rng.random() < 0.3:   # strong contrast enhancement, as some robots' drivers do
             lab = cv2.cvtColor(out, cv2.COLOR_BGR2LAB)
             self.clahe.setClipLimit(float(rng.uniform(2, 6)))
             lab[..., 0] = self.clahe.apply(lab[..., 0])

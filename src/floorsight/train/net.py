@@ -1,7 +1,7 @@
 """The litter network (PyTorch): a MobileNet-style backbone of depthwise-separable blocks
 to 1/32, a small feature pyramid back up to 1/4, and two heads at 1/4: ``heat`` (the
 sigmoid probability that a cell holds an item's centre) and ``box`` (offset x, y within
-the cell, log width and log height in cells). About 0.19 M parameters; the image goes in as
+the cell, log width and log height in cells). About 0.43 M parameters; the image goes in as
 RGB 0-255 and is normalised inside the network, so the exported model needs no
 preprocessing beyond resizing.
 
@@ -58,11 +58,12 @@ class LitterNet(nn.Module):
         self.stem = _cbr(3, c(16), 3, 2)                                          # 1/2
         self.s4 = nn.Sequential(SepBlock(c(16), c(24), 2), SepBlock(c(24), c(24)))  # 1/4
         self.s8 = nn.Sequential(SepBlock(c(24), c(40), 2), SepBlock(c(40), c(40)))  # 1/8
-        self.s16 = nn.Sequential(SepBlock(c(40), c(80), 2), SepBlock(c(80), c(80)),
-                                 SepBlock(c(80), c(80)))                            # 1/16
-        self.s32 = nn.Sequential(SepBlock(c(80), c(128), 2), SepBlock(c(128), c(128)))
-        self.lat32 = _cbr(c(128), c(64), 1)
-        self.lat16 = _cbr(c(80), c(64), 1)
+        # the deep stages are wide: at 1/16 and 1/32 channels cost parameters, not time
+        self.s16 = nn.Sequential(SepBlock(c(40), c(128), 2), SepBlock(c(128), c(128)),
+                                 SepBlock(c(128), c(128)))                          # 1/16
+        self.s32 = nn.Sequential(SepBlock(c(128), c(256), 2), SepBlock(c(256), c(256)))
+        self.lat32 = _cbr(c(256), c(64), 1)
+        self.lat16 = _cbr(c(128), c(64), 1)
         self.lat8 = _cbr(c(40), c(64), 1)
         self.lat4 = _cbr(c(24), c(48), 1)
         self.up16 = SepBlock(c(64), c(64))
