@@ -303,11 +303,6 @@ def urdf_joint(T_parent_child: Transform, parent: str, child: str,
             f'</joint>')
 
 
-def camera_link_from_optical(T_parent_optical: Transform) -> Transform:
-    """The camera *link* frame (x forward, z up) from its optical frame, as URDFs name it."""
-    return Transform(T_parent_optical.R @ R_LINK_OPTICAL.T, T_parent_optical.t)
-
-
 def scan_to_dict(scan: LaserScan) -> dict[str, object]:
     """A laser scan as JSON-friendly data (``ranges`` with null for no return)."""
     return {

@@ -233,10 +233,6 @@ class TransformTree:
         """Whether the tree knows ``frame``."""
         return frame in self._parent or frame in self._parent.values()
 
-    def is_static(self, child: str) -> bool:
-        """Whether ``child``'s link to its parent is static."""
-        return child in self._static
-
     @property
     def newest_ns(self) -> int:
         """The newest stamp every moving link is known up to (-1 with none); frames up to

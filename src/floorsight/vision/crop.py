@@ -37,11 +37,6 @@ class CropBox:
         """Map a point in crop pixels to full-image pixels."""
         return float(x + self.x), float(y + self.y)
 
-    @property
-    def centre_x(self) -> float:
-        """The crop's centre column, in crop pixels (where a centred blob would be)."""
-        return self.width / 2.0
-
 
 def _check_inside(shape: tuple[int, ...], box: CropBox, what: str) -> CropBox:
     h, w = shape[:2]
