@@ -22,7 +22,7 @@ import cv2
 import numpy as np
 import pytest
 
-from floorsight.atomic import write_bytes_atomic, write_text_atomic
+from floorsight.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 from floorsight.errors import OutputError
 from floorsight.io.images import write_image
 from floorsight.io.maps import (
@@ -32,7 +32,6 @@ from floorsight.io.maps import (
     save_garbage_map,
     save_map_server,
 )
-from floorsight.io.results import write_json
 from floorsight.mapping.garbage_map import GarbageMap
 from floorsight.mapping.occupancy import OccupancyGrid
 
@@ -40,7 +39,7 @@ WRITER = r"""
 import sys, numpy as np
 from pathlib import Path
 from floorsight.io.images import write_image
-from floorsight.io.results import write_json
+from floorsight.atomic import write_json_atomic
 from floorsight.io.maps import (
     save_garbage_csv,
     save_garbage_geojson,
@@ -77,7 +76,7 @@ while True:
     print("start", i, flush=True)
     img = noise.copy(); img[0, 0] = v
     write_image(folder / "big.png", img)
-    write_json(folder / "result.json", {"version": i, "values": list(range(200_000))})
+    write_json_atomic(folder / "result.json", {"version": i, "values": list(range(200_000))})
     g = OccupancyGrid(np.full((800, 800), 100 if i % 2 else 0, np.int8), 0.05, (0.0, i))
     save_map_server(g, folder / "map.yaml")
     plot_garbage_map(folder / "garbage_map.png", grid, [(0.0, 0.0, 0.0), (1.0, i * 0.01, 0.0)],
@@ -121,7 +120,7 @@ def test_kill_9_during_writes_leaves_every_previous_file_complete(tmp_path):
         _check_complete(tmp_path)
     # Temporaries of killed runs are removed by the next write of the same file.
     write_image(tmp_path / "big.png", np.zeros((4, 4, 3), np.uint8))
-    write_json(tmp_path / "result.json", {})
+    write_json_atomic(tmp_path / "result.json", {})
     save_map_server(OccupancyGrid(np.zeros((2, 2), np.int8), 0.05), tmp_path / "map.yaml")
     from floorsight.viz.garbage_plot import plot_garbage_map
     plot_garbage_map(tmp_path / "garbage_map.png",
@@ -158,13 +157,13 @@ def test_kill_9_inside_a_write_keeps_the_previous_version(tmp_path, pause_at):
 
 def test_failed_write_leaves_previous_file_and_no_temporary(tmp_path):
     p = tmp_path / "a.json"
-    write_json(p, {"v": 1})
+    write_json_atomic(p, {"v": 1})
 
     class Boom:
         pass
 
     with pytest.raises(TypeError):
-        write_json(p, {"v": Boom()})
+        write_json_atomic(p, {"v": Boom()})
     assert json.loads(p.read_text()) == {"v": 1}
     assert sorted(f.name for f in tmp_path.iterdir()) == ["a.json"]
 

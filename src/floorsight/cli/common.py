@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import typer
 
-from floorsight.atomic import ensure_folder, is_folder
+from floorsight.atomic import ensure_folder, is_folder, json_default
 from floorsight.checks import (
     MAX_RATE_HZ,
     MAX_SEED,
@@ -32,7 +32,6 @@ from floorsight.checks import (
 )
 from floorsight.errors import OutputError
 from floorsight.io.images import DEFAULT_MAX_PIXELS, check_max_pixels, write_image
-from floorsight.io.results import json_default
 
 if TYPE_CHECKING:
     from rich.console import Console

@@ -70,6 +70,7 @@ def evaluate(
     others beside it; contact sheets of every image with scores."""
     from dataclasses import replace
 
+    from floorsight.atomic import write_json_atomic
     from floorsight.cli.common import console, out_dir, print_json
     from floorsight.errors import InvalidParameterError, LabelError
     from floorsight.eval.curves import pr_curve
@@ -77,7 +78,6 @@ def evaluate(
     from floorsight.io.images import read_image, write_image
     from floorsight.io.labels import read_coco, read_yolo
     from floorsight.io.params import pipeline_params
-    from floorsight.io.results import write_json
     from floorsight.pipeline import GarbageParams
     from floorsight.vision.garbage import PIPELINES, segment
     from floorsight.vision.learned import load_model
@@ -194,7 +194,7 @@ def evaluate(
                          for p, c in curves.items()},
               "unlabelled_images": unlabelled, "learned_training_images": trained,
               "images": records}
-    write_json(folder / "evaluation.json", result)
+    write_json_atomic(folder / "evaluation.json", result)
     from floorsight.viz.report import write_report
 
     write_report(folder, f"floorsight evaluate: {len(images)} image(s)", metrics,

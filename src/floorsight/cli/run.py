@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from floorsight.atomic import write_json_atomic
 from floorsight.cli.common import MAX_SIM_SECONDS, console, finite, out_dir, rich_console
 from floorsight.control.behaviours import ColourSearchConfig, LineFollowConfig
 from floorsight.errors import InvalidParameterError, brief
-from floorsight.io.results import write_json
 from floorsight.robots import robot_profile
 from floorsight.vision.crop import parse_size
 
@@ -94,8 +94,8 @@ def _write(result: RunResult, folder: Path, marks: list, title: str, rate: float
     plot_trajectory(folder / "trajectory.png", grid,
                     [(x, y, yaw) for _, x, y, yaw in result.trajectory],
                     result.world.track(), marks, title)
-    write_json(folder / "metrics.json", result.metrics)
-    write_json(folder / "trajectory.json",
+    write_json_atomic(folder / "metrics.json", result.metrics)
+    write_json_atomic(folder / "trajectory.json",
                [{"stamp_ns": s, "x": x, "y": y, "yaw": yaw}
                 for s, x, y, yaw in result.trajectory])
     if result.frames:
@@ -339,7 +339,7 @@ def line_follow(
         plot_sweep(folder / "sweep.png", kps, [float(m["cross_track_mean_m"]) for m in rows],  # type: ignore[arg-type]
                    [float(m["cross_track_max_m"]) for m in rows],  # type: ignore[arg-type]
                    [bool(m["finished"]) for m in rows])
-        write_json(folder / "sweep.json", rows)
+        write_json_atomic(folder / "sweep.json", rows)
         console.print(f"wrote {folder}/sweep.png and sweep.json")
         return
     live = _Live(mcap, foxglove, world, prof, view)

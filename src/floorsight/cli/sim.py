@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from floorsight.atomic import write_json_atomic, write_text_atomic
 from floorsight.cli.common import (
     MAX_RATE_HZ,
     MAX_SIM_SECONDS,
@@ -21,7 +22,6 @@ from floorsight.cli.common import (
 )
 from floorsight.errors import InvalidParameterError, brief
 from floorsight.io.images import write_depth_png, write_image
-from floorsight.io.results import write_json, write_text_atomic
 from floorsight.robots import robot_profile
 from floorsight.vision.crop import parse_size
 
@@ -149,8 +149,8 @@ def drive(
         watcher.close()
         objects = [o.to_dict() for o in sim.scene.objects]
         world_spec = sim.world
-    write_json(out / "trajectory.json", trajectory)
-    write_json(out / "ground_truth.json", {"world": world_spec.name, "objects": objects})
+    write_json_atomic(out / "trajectory.json", trajectory)
+    write_json_atomic(out / "ground_truth.json", {"world": world_spec.name, "objects": objects})
     save_map_server(occupancy_from_world(world_spec), out / "map.yaml")
     end = trajectory[-1]
     console.print(f"{n} frames in {out}/ (frames/, video.mp4, trajectory.json, "
@@ -270,7 +270,7 @@ def laser_board_views_cmd(
     views = laser_board_views(poses, prof, seed=seed, noise=noise)
     for i, v in enumerate(views):
         write_image(out / f"view_{i:02d}.png", v.image)
-        write_json(out / f"view_{i:02d}.json", scan_to_dict(v.scan))
+        write_json_atomic(out / f"view_{i:02d}.json", scan_to_dict(v.scan))
     save_camera_info(out / "camera.yaml", prof.camera.info(), "waffle")
     truth = static_transform_args(true_laser_camera(prof), "base_scan",
                                   "camera_rgb_optical_frame")
@@ -335,7 +335,7 @@ def record(
         objects = [o.to_dict() for o in sim.scene.objects]
         name = sim.world.name
     truth = out.with_name(out.name + ".truth.json")
-    write_json(truth, {"world": name, "objects": objects})
+    write_json_atomic(truth, {"world": name, "objects": objects})
     console.print(f"wrote {out} ({fmt}, {n} frames) and {truth}")
 
 

@@ -20,23 +20,22 @@ import cv2
 import numpy as np
 import yaml
 
-from floorsight.atomic import write_bytes_atomic
+from floorsight.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
 from floorsight.errors import ConfigError, brief
 from floorsight.image_header import HEADER_BYTES, read_header
-from floorsight.io.config import read_yaml_mapping
-from floorsight.io.results import write_json, write_text_atomic
 from floorsight.mapping.garbage_map import GarbageMap, MapParams
 from floorsight.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from floorsight.safe_yaml import read_yaml_mapping
 
 
 def save_garbage_map(gm: GarbageMap, path: str | Path) -> None:
     """Write ``garbage.json`` (the confirmed items, :meth:`GarbageMap.to_dict`) atomically."""
-    write_json(path, gm.to_dict())
+    write_json_atomic(path, gm.to_dict())
 
 
 def save_garbage_geojson(gm: GarbageMap, path: str | Path) -> None:
     """Write the GeoJSON export (map-frame metres) atomically."""
-    write_json(path, gm.to_geojson())
+    write_json_atomic(path, gm.to_geojson())
 
 
 def save_garbage_csv(gm: GarbageMap, path: str | Path) -> None:

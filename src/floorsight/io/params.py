@@ -13,8 +13,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from floorsight.io.config import read_yaml_mapping
 from floorsight.pipeline.params import GarbageParams, garbage_params_from_dict
+from floorsight.safe_yaml import read_yaml_mapping
 
 
 def pipeline_params(path: str | Path | None, model: str | Path | None = None

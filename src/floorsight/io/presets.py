@@ -15,8 +15,8 @@ from pathlib import Path
 
 import yaml
 
-from floorsight.io.config import read_yaml_mapping
-from floorsight.io.results import write_text_atomic
+from floorsight.atomic import write_text_atomic
+from floorsight.safe_yaml import read_yaml_mapping
 from floorsight.vision.color import PRESETS, HsvRange, presets_from_mapping
 
 

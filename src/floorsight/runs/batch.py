@@ -15,9 +15,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from floorsight.atomic import write_json_atomic
 from floorsight.errors import BagError, FloorsightError
 from floorsight.geometry.frames import FrameNames
-from floorsight.io.results import write_json
 from floorsight.pipeline.params import GarbageParams
 
 
@@ -101,6 +101,6 @@ def process_bags_in_parallel(bags: Sequence[str | Path], out: Path, workers: int
             if on_done is not None:
                 on_done(line)
     summary = [lines[i] for i in range(len(bags))]
-    write_json(out / "summary.json", {"pipeline": pipeline, "workers": workers,
+    write_json_atomic(out / "summary.json", {"pipeline": pipeline, "workers": workers,
                                       "bags": summary})
     return summary

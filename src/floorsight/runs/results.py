@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from floorsight.atomic import json_default, write_json_atomic
 from floorsight.eval.detection import DetectionMetrics, evaluate
 from floorsight.io.images import write_image
 from floorsight.io.maps import save_garbage_csv, save_garbage_geojson, save_garbage_map
-from floorsight.io.results import json_default, write_json
 from floorsight.mapping.occupancy import OccupancyGrid
 from floorsight.mapping.route import plan_route
 from floorsight.runs.garbage import GarbageRun
@@ -111,7 +111,7 @@ def write_results(out: Path, run: GarbageRun, truth: np.ndarray | None = None,
     plan_grid = grid if grid is not None else free_grid_around(np.vstack([traj, item_xy]))
     start = (float(traj[-1, 0]), float(traj[-1, 1])) if len(traj) else (0.0, 0.0)
     route = plan_route(plan_grid, start, [(t.x, t.y) for t in items])
-    write_json(out / "route.json", {"frame_id": main.map.frame_id, "start": list(start),
+    write_json_atomic(out / "route.json", {"frame_id": main.map.frame_id, "start": list(start),
                                     **route.to_dict([t.id for t in items])})
     others = names[1:]
     other_pos = [tuple(p) for n in others for p in run.pipelines[n].positions()]
@@ -145,7 +145,7 @@ def write_results(out: Path, run: GarbageRun, truth: np.ndarray | None = None,
             **(run_info or {}),
         },
     }
-    write_json(out / "metrics.json", metrics_json)
+    write_json_atomic(out / "metrics.json", metrics_json)
     report_items = []
     for t in items:
         thumb = run.best_view(t.x, t.y)

@@ -39,12 +39,16 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from floorsight.atomic import ensure_folder, write_bytes_atomic
+from floorsight.atomic import (
+    ensure_folder,
+    write_bytes_atomic,
+    write_json_atomic,
+    write_text_atomic,
+)
 from floorsight.checks import check_seed
 from floorsight.errors import ConfigError, InvalidParameterError
 from floorsight.geometry.transform import R_LINK_OPTICAL, rpy_to_matrix
 from floorsight.io.images import write_image
-from floorsight.io.results import write_json, write_text_atomic
 from floorsight.robots import robot_profile
 from floorsight.sim.render import RgbdRenderer
 from floorsight.sim.scene import GROUP_FLOOR, GROUP_GARBAGE, GROUP_OBSTACLE, build_scene
@@ -1434,13 +1438,13 @@ def make_dataset(worlds: Sequence[str | Path | World], n: int, out: str | Path, 
             if progress is not None:
                 progress(i + 1, n)
     seconds = time.perf_counter() - t0
-    write_json(folder / "coco.json", {
+    write_json_atomic(folder / "coco.json", {
         "info": {"description": "floorsight simulated litter", "seed": seed},
         "images": coco_images, "annotations": coco_anns,
         "categories": [{"id": 1, "name": "litter", "supercategory": "litter"}]})
     from floorsight import __version__
 
-    write_json(folder / "dataset.json", {
+    write_json_atomic(folder / "dataset.json", {
         "command": command, "floorsight": __version__, "seed": seed, "n": n,
         "worlds": [w.name for w in maker.worlds], "size": [W, H],
         "clean_fraction": clean_fraction, "clean_images": len(clean),
