@@ -18,6 +18,9 @@ from floorsight.sim.simulator import SimStep, Simulator
 from floorsight.sim.world_map import occupancy_from_world
 from tests.cli.test_cli import run
 
+# Every test here reads or writes real bags: make test runs them, make unit leaves them.
+pytestmark = pytest.mark.slow
+
 FORMATS = {"ros1": "run.bag", "ros2": "run_ros2", "mcap": "run_mcap"}
 
 

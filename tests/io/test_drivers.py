@@ -100,6 +100,7 @@ def test_a_noetic_cv_camera_recording_needs_and_takes_camera_frame(recorded, tmp
     np.testing.assert_allclose(got, want, atol=1e-6)
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("style", ["jazzy_gazebo", "noetic_cv_camera"])
 def test_the_live_core_fed_a_recording_maps_what_process_maps(recorded, style):
     """The messages of a bag, in bag order, through the live core (what both ROS nodes run)

@@ -31,6 +31,9 @@ from floorsight.runs.garbage import run_garbage
 from .conftest import FORMATS, STEPS
 from .helpers import one_line_error, run
 
+# Every test here reads or writes real bags: make test runs them, make unit leaves them.
+pytestmark = pytest.mark.slow
+
 Edit = Callable[[str, int, bytes], bytes | None]
 
 
@@ -199,6 +202,7 @@ def test_killed_sim_record_yields_its_frames(tmp_path, fmt):
     assert list(Path(tempfile.gettempdir()).glob(".killed.recovered.*")) == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", ["ros1", "mcap"])
 def test_an_output_onto_an_input_is_refused_and_the_input_kept(recorded, tmp_path, capsys,
                                                                 fmt):
@@ -229,6 +233,7 @@ def test_an_output_onto_an_input_is_refused_and_the_input_kept(recorded, tmp_pat
     assert {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in files} == before
 
 
+@pytest.mark.slow
 def test_a_tf_link_sent_once_does_not_hold_every_frame_to_the_end(tmp_path):
     """Issue finding 6: one extra /tf link, sent once, made every later frame wait in memory
     to the end of the bag. Now a frame waits at most 2 s of /tf behind."""

@@ -27,6 +27,9 @@ from floorsight.sim.world import load_world
 
 from .helpers import billion_laughs, lying_jpeg, lying_png, one_line_error, run, run_measured
 
+# Many commands end to end: make test runs them, make unit leaves them.
+pytestmark = pytest.mark.slow
+
 PEAK_MB = 200.0
 
 

@@ -19,6 +19,9 @@ from floorsight.samples import pillars_scene
 
 from .helpers import one_line_error, run
 
+# Many commands end to end: make test runs them, make unit leaves them.
+pytestmark = pytest.mark.slow
+
 # Commands whose --out is a folder, with the rest of their arguments ({img} = an image).
 FOLDER_COMMANDS = {
     "filter": ["filter", "{img}", "--color", "blue"],
